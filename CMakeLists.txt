@@ -1,0 +1,69 @@
+cmake_minimum_required(VERSION 3.18)
+project(snnctrl VERSION 0.1.0 LANGUAGES C CXX)
+
+option(SNNCTRL_BUILD_PYTHON "Build the pybind11 extension snnctrl._core" OFF)
+option(SNNCTRL_BUILD_TESTS "Build the GoogleTest suite (ctest)" OFF)
+option(SNNCTRL_BUILD_FMU "Build the FMI co-simulation libraries" OFF)
+option(SNNCTRL_BUILD_BENCHMARKS "Build the C++ benchmark driver" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+# Eigen: the system package first, then the PyPI package cmeel-eigen, whose prefix
+# (<site-packages>/cmeel.prefix) CMake does not search by itself.
+find_package(Eigen3 3.3 QUIET NO_MODULE)
+if(NOT TARGET Eigen3::Eigen)
+  find_package(Python3 COMPONENTS Interpreter QUIET)
+  if(Python3_FOUND)
+    execute_process(
+      COMMAND "${Python3_EXECUTABLE}" -c "import sysconfig,os;print(os.path.join(sysconfig.get_paths()['purelib'],'cmeel.prefix'))"
+      OUTPUT_VARIABLE _cmeel_prefix OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND CMAKE_PREFIX_PATH "${_cmeel_prefix}")
+  endif()
+  if(DEFINED ENV{SNNCTRL_CMEEL_PREFIX})
+    list(APPEND CMAKE_PREFIX_PATH "$ENV{SNNCTRL_CMEEL_PREFIX}")
+  endif()
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+endif()
+
+add_library(snnctrl_core STATIC
+  cpp/src/types.cpp cpp/src/lti.cpp cpp/src/riccati.cpp cpp/src/rng.cpp cpp/src/presets.cpp
+  cpp/src/scenario.cpp cpp/src/scenario_io.cpp cpp/src/plant.cpp cpp/src/filters.cpp
+  cpp/src/network.cpp cpp/src/controllers.cpp cpp/src/closed_loop.cpp)
+target_include_directories(snnctrl_core PUBLIC cpp/include)
+target_link_libraries(snnctrl_core PUBLIC Eigen3::Eigen)
+target_compile_options(snnctrl_core PRIVATE -Wall -Wextra)
+# Hidden symbols: the FMU must export only fmi2*/fmi3* functions.
+set_target_properties(snnctrl_core PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+
+if(SNNCTRL_BUILD_PYTHON)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(_core
+    cpp/bindings/module.cpp cpp/bindings/bind_lti.cpp cpp/bindings/bind_scenario.cpp
+    cpp/bindings/bind_network.cpp cpp/bindings/bind_closed_loop.cpp)
+  target_link_libraries(_core PRIVATE snnctrl_core)
+  install(TARGETS _core DESTINATION snnctrl)
+endif()
+
+if(SNNCTRL_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB SNNCTRL_CPP_TESTS CONFIGURE_DEPENDS tests/cpp/test_*.cpp)
+  add_executable(snnctrl_tests ${SNNCTRL_CPP_TESTS})
+  target_link_libraries(snnctrl_tests PRIVATE snnctrl_core GTest::gtest GTest::gtest_main ${CMAKE_DL_LIBS})
+  include(GoogleTest)
+  gtest_discover_tests(snnctrl_tests)
+endif()
+
+if(SNNCTRL_BUILD_FMU)
+  add_subdirectory(fmu)
+endif()
+
+if(SNNCTRL_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,19 @@
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "snnctrl/controllers.hpp"
+
+namespace py = pybind11;
+using namespace snnctrl;
+
+void bind_network(py::module_& m) {
+  m.def("draw_decoders", [](const Scenario& s, std::uint64_t seed) {
+    auto d = draw_decoders(s, seed);
+    return py::make_tuple(d.D, d.Dbar);
+  });
+  m.def("spike_thresholds", &spike_thresholds, py::arg("G"), py::arg("lam"), py::arg("mu"), py::arg("nu"),
+        py::arg("divisor") = 2.0);
+  m.def("method_names", &method_names);
+  m.def("is_spiking_method", &is_spiking_method);
+}

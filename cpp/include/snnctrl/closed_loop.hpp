@@ -1,0 +1,37 @@
+// The closed loop: plant, sensor and one estimator-controller, stepped in the order of
+// docs/theory.md section 3, with everything recorded.
+#pragma once
+#include <functional>
+
+#include "snnctrl/controllers.hpp"
+#include "snnctrl/plant.hpp"
+
+namespace snnctrl {
+
+struct SimulationResult {
+  std::string method;
+  std::uint64_t seed = 0;
+  Vec t;                 // steps + 1
+  Mat x, x_hat, u, z;    // rows are time steps
+  Mat P_diag;            // diagonal of the estimator covariance
+  Mat lqr_gain;
+  // Spiking methods: events as (step, neuron), and the share of neurons active per step.
+  std::vector<long> spike_steps;
+  std::vector<int> spike_neurons;
+  Vec active_fraction;
+  int N = 0;
+  double wall_seconds = 0;
+};
+
+// progress(k, steps) is called every `progress_every` steps (0: never); returning false
+// cancels the run (std::runtime_error "cancelled").
+using Progress = std::function<bool(long, long)>;
+
+SimulationResult simulate(const Scenario& s, const std::string& method, std::uint64_t seed,
+                          const Progress& progress = nullptr, long progress_every = 0);
+
+// Throws SimulationDiverged when x, x_hat or u is not finite or |x| exceeds the limit.
+void check_divergence(const Scenario& s, const std::string& method, long k, const Vec& x, const Vec& xhat,
+                      const Vec& u);
+
+}  // namespace snnctrl

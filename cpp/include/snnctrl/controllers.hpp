@@ -1,0 +1,57 @@
+// Estimator-controllers that close the loop: conventional (filter + LQR) and spiking
+// (SNN-LQR-MSIF, Fig. 3; SNN-MSIF+LQR, Fig. 2). All share one interface so that the
+// closed loop and the FMU drive them the same way.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "snnctrl/filters.hpp"
+#include "snnctrl/network.hpp"
+#include "snnctrl/riccati.hpp"
+
+namespace snnctrl {
+
+// Names accepted by make_controller, in the order `snnctrl run` uses by default.
+const std::vector<std::string>& method_names();
+bool is_spiking_method(const std::string& method);
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  // u[k] from the controller's state; x_true is used only with Feedback::TrueState.
+  virtual Vec control(const Vec& x_true) const = 0;
+  // Advance over one step: z = measurement at the end of the step, u = the control
+  // applied during it, x_ref = latest desired state, k_next = index of the new step.
+  virtual void update(const Vec& z, const Vec& u, const Vec& x_ref, long k_next) = 0;
+  virtual Vec estimate() const = 0;
+  virtual Vec covariance_diagonal() const = 0;
+  // Spiking controllers only.
+  virtual const SpikeCodingNetwork* network() const { return nullptr; }
+  const Mat& lqr_gain() const { return Kc_; }
+  const std::string& method() const { return method_; }
+
+ protected:
+  Controller(const Scenario& s, std::string method);
+  // Stores x_ref and returns its backward-difference derivative.
+  Vec advance_reference(const Vec& x_ref);
+  std::string method_;
+  Mat Kc_;
+  double dt_;
+  Vec x_ref_, x_ref_prev_;
+  Feedback feedback_;
+  LinearModel model_hat_;  // estimator model: model_scale * A
+};
+
+// Throws InvalidArgument("method", ...) for an unknown name.
+std::unique_ptr<Controller> make_controller(const Scenario& s, const std::string& method,
+                                            std::uint64_t seed);
+
+// Decoders exactly as a spiking controller of this scenario and seed draws them
+// (n x N each), for tests, plots and the FMU resources.
+struct Decoders {
+  Mat D, Dbar;
+};
+Decoders draw_decoders(const Scenario& s, std::uint64_t seed);
+
+}  // namespace snnctrl

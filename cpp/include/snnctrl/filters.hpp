@@ -1,0 +1,75 @@
+// Kalman (Kalman-Bucy or discrete), SIF and MSIF estimators with ZOH-held inputs.
+#pragma once
+#include <memory>
+
+#include "snnctrl/rng.hpp"
+#include "snnctrl/scenario.hpp"
+
+namespace snnctrl {
+
+enum class FilterKind { Kalman, SIF, MSIF };
+
+// sat(v) clipped to [-1, 1]; with first_only, only v(0) is clipped (published-code bug).
+Vec saturate(const Vec& v, bool first_only = false);
+
+// MSIF gain C^+ diag(sat(diag(C P C^T + R) / delta)).
+Mat msif_gain(const Mat& C, const Mat& P, const Mat& R, double delta, bool first_only = false);
+// SIF gain C^+ diag(sat(|innovation| / delta)).
+Mat sif_gain(const Mat& C, const Vec& innovation, double delta);
+
+// Exact flow of P' = A P + P A^T + Q - P S P over h (Hamiltonian exponential,
+// P(h) = Y X^-1). S = 0 gives the Lyapunov (fixed-gain) covariance flow.
+class RiccatiFlow {
+ public:
+  RiccatiFlow() = default;
+  RiccatiFlow(const Mat& A, const Mat& Q, const Mat& S, double h);
+  Mat apply(const Mat& P) const;
+
+ private:
+  Mat F11_, F12_, F21_, F22_;
+};
+
+// One RK4 step of the same Riccati ODE (the published code's integrator).
+Mat riccati_rk4(const Mat& A, const Mat& Q, const Mat& S, const Mat& P, double h);
+
+class Estimator {
+ public:
+  // model_hat: the estimator's model (scenario A scaled by model_scale).
+  Estimator(FilterKind kind, const LinearModel& model_hat, const Scenario& scenario);
+
+  void reset(const Vec& x0, const Mat& P0);
+  // Gain for the current covariance (and innovation, for the SIF).
+  Mat gain(const Vec& innovation) const;
+  // Advance the covariance one step given the gain used in it (the gain matters for
+  // the MSIF's own covariance).
+  void advance_covariance(const Mat& K);
+  // One full step: u held, z = the measurement at the end of the step.
+  // prediction_noise: the published code's noisy predicted measurement (may be null).
+  void step(const Vec& u, const Vec& z, Rng* prediction_noise);
+
+  const Vec& x() const { return x_; }
+  const Mat& P() const { return P_; }
+  const Mat& last_gain() const { return K_; }
+  FilterKind kind() const { return kind_; }
+  void set_state(const Vec& x, const Mat& P, const Mat& K) { x_ = x; P_ = P; K_ = K; }
+
+ private:
+  void step_continuous(const Vec& u, const Vec& innovation_or_z, const Vec& z);
+  void step_discrete(const Vec& u, const Vec& z);
+
+  FilterKind kind_;
+  Mat A_, B_, C_, Q_, R_, Rc_, Rc_inv_, S_;  // S_ = C^T Rc^-1 C
+  double dt_;
+  EstimatorConfig cfg_;
+  Vec x_;
+  Mat P_, K_;
+  // caches
+  RiccatiFlow kalman_flow_;
+  Mat flow_gain_;  // gain the cached MSIF covariance flow was built for
+  RiccatiFlow msif_flow_;
+  Mat state_gain_;  // gain the cached state propagator was built for
+  Mat Phi_x_, Phi_u_, Phi_z_;
+  Mat Ad_, Bd_, Qd_;
+};
+
+}  // namespace snnctrl

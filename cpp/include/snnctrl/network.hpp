@@ -1,0 +1,80 @@
+// The spike coding network: leaky integrate-and-fire neurons whose recurrent weights are
+// all low rank plus identity, applied as G^T (M (G r)) so that a step costs O(N m) and a
+// spike O(N m), m = rows of the stacked decoder G (n or 2n). Nothing N x N is formed
+// unless the dense reference path (tests only) is asked for.
+#pragma once
+#include <vector>
+
+#include "snnctrl/rng.hpp"
+#include "snnctrl/scenario.hpp"
+
+namespace snnctrl {
+
+// Drive of the voltages over one step, in decoded coordinates y = G r:
+//   V' = -a V + G^T (c + L y(t)) + kappa r(t) + Omega_f s + eta,
+// with a = lambda (leaky) or 0 (leak compensated), kappa = 0 or mu lambda^3.
+struct Drive {
+  Vec c;  // m
+  Mat L;  // m x m
+};
+
+// The paper's named weight matrices (Eqs. 9-13, 22-24, 26), formed densely for a
+// given gain K. Used by tests to check the low-rank engine against the printed formulas.
+struct PaperWeights {
+  Mat F, Omega_s, Omega_f, Omega_k, F_k, Omega_c, Omega_bar, Omega_bar_f, D_u;
+};
+PaperWeights paper_weights(const Mat& A, const Mat& B, const Mat& C, const Mat& K, const Mat& Kc,
+                           const Mat& D, const Mat& Dbar, double lam, double mu);
+
+// T_i = (|G_i|^2 + nu lambda + mu lambda^2) / divisor.
+Vec spike_thresholds(const Mat& G, double lam, double mu, double nu, double divisor);
+
+class SpikeCodingNetwork {
+ public:
+  SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thresholds, double dt, std::uint64_t seed);
+
+  void set_rates(const Vec& r);
+  // Integrate one step with the given drive and emit spikes; throws SimulationDiverged
+  // (method left to the caller's message) when the spike cap is hit.
+  void step(const Drive& drive, long step_index);
+  void silence(const std::vector<int>& neurons);
+
+  Vec decoded() const { return G_ * r_; }
+  const Vec& r() const { return r_; }
+  const Vec& V() const { return V_; }
+  const Mat& G() const { return G_; }
+  const Vec& thresholds() const { return T_; }
+  const std::vector<int>& last_spikes() const { return spikes_; }
+  int n_active() const { return n_active_; }
+  int size() const { return static_cast<int>(r_.size()); }
+
+  struct State {
+    Vec V, r;
+    std::vector<int> spikes;
+    std::vector<char> active;
+    std::array<std::uint64_t, 4> rng;
+  };
+  State save() const { return {V_, r_, spikes_, active_, rng_.state()}; }
+  void restore(const State& s);
+
+ private:
+  void step_impulse(const Drive& d, long step_index);
+  void step_paper_code(const Drive& d);
+  Vec project(const Vec& y) const;  // G^T y (or the dense matrix product)
+  Vec drive_terms(const Drive& d, double phi, double psi) const;
+  void fire(int i);
+
+  NetworkConfig cfg_;
+  Mat G_;
+  Vec T_;
+  double dt_, a_, kappa_, reset_self_;
+  Vec V_, r_;
+  std::vector<int> spikes_;
+  std::vector<char> active_;
+  int n_active_;
+  int cap_;
+  Rng rng_;
+  Mat dense_GtG_;  // dense reference only
+};
+
+}  // namespace snnctrl

@@ -1,0 +1,45 @@
+// The true system: dynamics with process noise, a sensor with noise and outliers.
+#pragma once
+#include <vector>
+
+#include "snnctrl/rng.hpp"
+#include "snnctrl/scenario.hpp"
+
+namespace snnctrl {
+
+class Plant {
+ public:
+  // Uses scenario.model (the true A, not the estimators' scaled copy), x0, noise, dt.
+  Plant(const Scenario& scenario, std::uint64_t seed);
+
+  // x[k] -> x[k+1] with u held over dt.
+  void step(const Vec& u);
+  // z[k] = C x[k] + v[k] for the current step index (outliers scale v).
+  Vec measure();
+  const Vec& x() const { return x_; }
+  long step_index() const { return k_; }
+
+  // Everything needed to resume bit for bit (FMU state serialisation).
+  struct State {
+    Vec x;
+    long k;
+    std::array<std::uint64_t, 4> process_rng, sensor_rng;
+  };
+  State save() const { return {x_, k_, process_rng_.state(), sensor_rng_.state()}; }
+  void restore(const State& s);
+
+ private:
+  Vec dynamics(const Vec& x, const Vec& u, const Vec& w) const;
+  const Mat A_, B_, C_;
+  const double dt_;
+  const ProcessNoiseModel process_;
+  Mat Ad_, Bd_, Lq_;  // Lq_: Cholesky factor of Qd (ZOH) or of Q (RK4 stages)
+  Mat Lr_;
+  std::vector<double> outlier_factor_by_step_;
+  Vec x_;
+  long k_ = 0;
+  Rng process_rng_, sensor_rng_;
+};
+
+
+}  // namespace snnctrl

@@ -1,0 +1,39 @@
+// Deterministic random streams. One scenario seed, one generator per purpose, so that
+// the numbers a part of the loop draws never depend on which other parts exist.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "snnctrl/types.hpp"
+
+namespace snnctrl {
+
+enum class Stream : std::uint64_t {
+  PlantNoise = 1,
+  SensorNoise = 2,
+  NetworkNoise = 3,
+  DecoderD = 4,
+  DecoderDbar = 5,
+  Silencing = 6,
+  PredictionNoise = 7,
+};
+
+// xoshiro256** seeded through SplitMix64 from (seed, stream); normals by Box-Muller
+// (one normal per two uniforms, no cached state, so the state is just four words).
+class Rng {
+ public:
+  Rng(std::uint64_t seed, Stream stream);
+  std::uint64_t next_u64();
+  double uniform();   // in (0, 1)
+  double normal();
+  Vec normal_vector(long n);
+  Mat normal_matrix(long rows, long cols);
+  std::array<std::uint64_t, 4> state() const { return s_; }
+  void set_state(const std::array<std::uint64_t, 4>& s) { s_ = s; }
+
+ private:
+  std::array<std::uint64_t, 4> s_;
+};
+
+}  // namespace snnctrl

@@ -1,0 +1,95 @@
+// Everything a closed-loop run needs, validated in one place. The Python face fills it
+// from TOML, the FMU from its resources file (scenario_io.hpp).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "snnctrl/lti.hpp"
+
+namespace snnctrl {
+
+enum class ProcessNoiseModel { ZohSpectralDensity, PaperCodeRk4 };
+enum class FilterTime { Continuous, Discrete };
+enum class FilterIntegrator { Exact, PaperCodeRk4 };
+enum class MeasurementDensity { RTimesDt, R };
+enum class MsifCovariance { Own, Kalman };
+enum class Feedback { Estimate, TrueState };
+enum class SpikeMode { Impulse, PaperCode };
+enum class FastWeights { Boerlin, PaperCode };
+enum class InitialRates { PinvStacked, PinvD };
+enum class VoltageLeak { Leaky, Compensated };
+
+struct Outlier {
+  double t = 0;       // time of the outlier sample
+  double factor = 1;  // sensor noise multiplied by this factor at that sample
+};
+
+struct Silencing {
+  double t = 0;
+  double fraction = 0;          // share of N silenced from t on (nested sets)
+  std::vector<int> neurons;     // or an explicit list (0-based); used when non-empty
+};
+
+struct NoiseConfig {
+  Mat Q;  // process noise spectral density (nx x nx)
+  Mat R;  // sensor noise covariance of one sample (nz x nz)
+  ProcessNoiseModel process = ProcessNoiseModel::ZohSpectralDensity;
+  std::vector<Outlier> outliers;
+};
+
+struct EstimatorConfig {
+  FilterTime time = FilterTime::Continuous;
+  FilterIntegrator integrator = FilterIntegrator::Exact;
+  MeasurementDensity measurement_density = MeasurementDensity::RTimesDt;
+  MsifCovariance msif_covariance = MsifCovariance::Own;
+  double delta = 0.005;               // MSIF/SIF sliding boundary layer
+  bool sat_first_channel_only = false;  // published code's case-2 bug
+  bool noisy_prediction = false;        // published code's Measurement(Xhat)
+  double model_scale = 1.0;            // estimators and network use model_scale * A
+};
+
+struct NetworkConfig {
+  int N = 250;
+  double lam = 0.01;
+  double mu = 0.005;
+  double nu = 0.005;
+  double D_scale = 0.25;
+  double Dbar_scale = 1.0 / 300.0;
+  double voltage_noise = 0.0;
+  SpikeMode spike_mode = SpikeMode::Impulse;
+  FastWeights fast_weights = FastWeights::Boerlin;
+  double threshold_divisor = 2.0;
+  InitialRates initial_rates = InitialRates::PinvStacked;
+  VoltageLeak leak = VoltageLeak::Leaky;
+  int max_spikes_per_step = 0;   // 0: N
+  Vec state_scale;               // empty: none; else network coordinates xi = x / scale
+  bool normalize_columns = false;  // decoder columns scaled to norm D_scale (Slijkhuis style)
+  std::vector<Silencing> silencing;
+  bool dense_reference = false;  // tests only: form every N x N matrix of the paper
+  Mat D, Dbar;                   // optional user-given decoders (else drawn from the seed)
+};
+
+struct Scenario {
+  std::string name = "custom";
+  LinearModel model;
+  double dt = 0.01;
+  long steps = 1000;
+  double t_avg = 0.0;
+  Vec x0, xhat0;
+  Mat P0;
+  Mat Qc, Rc;
+  Feedback feedback = Feedback::Estimate;
+  NoiseConfig noise;
+  EstimatorConfig estimator;
+  NetworkConfig network;
+  Mat x_ref;  // desired state per step, nx x (steps + 1); empty means zero
+  double divergence_limit = 1e8;
+
+  // Throws InvalidArgument naming the first bad parameter.
+  void validate() const;
+  Vec reference(long k) const;  // x_ref[:, k] or zeros
+  long outlier_step(const Outlier& o) const;
+};
+
+}  // namespace snnctrl

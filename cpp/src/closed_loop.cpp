@@ -1,0 +1,78 @@
+#include "snnctrl/closed_loop.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <set>
+
+namespace snnctrl {
+
+void check_divergence(const Scenario& s, const std::string& method, long k, const Vec& x, const Vec& xhat,
+                      const Vec& u) {
+  const double limit = s.divergence_limit * std::max(1.0, s.x0.cwiseAbs().maxCoeff());
+  for (long i = 0; i < x.size(); ++i) {
+    if (!std::isfinite(x(i))) throw SimulationDiverged(method, k, static_cast<int>(i), "true state is not finite");
+    if (std::abs(x(i)) > limit)
+      throw SimulationDiverged(method, k, static_cast<int>(i), "|x| exceeds divergence_limit");
+    if (!std::isfinite(xhat(i))) throw SimulationDiverged(method, k, static_cast<int>(i), "estimate is not finite");
+  }
+  for (long i = 0; i < u.size(); ++i)
+    if (!std::isfinite(u(i))) throw SimulationDiverged(method, k, static_cast<int>(i), "control is not finite");
+}
+
+SimulationResult simulate(const Scenario& s, const std::string& method, std::uint64_t seed,
+                          const Progress& progress, long progress_every) {
+  const auto t0 = std::chrono::steady_clock::now();
+  s.validate();
+  auto ctrl = make_controller(s, method, seed);
+  Plant plant(s, seed);
+  const long K = s.steps, nx = s.model.nx(), nu = s.model.nu(), nz = s.model.nz();
+  SimulationResult r;
+  r.method = method;
+  r.seed = seed;
+  r.lqr_gain = ctrl->lqr_gain();
+  r.t = Vec::LinSpaced(K + 1, 0.0, K * s.dt);
+  r.x.resize(K + 1, nx);
+  r.x_hat.resize(K + 1, nx);
+  r.u.resize(K + 1, nu);
+  r.z.resize(K + 1, nz);
+  r.P_diag.resize(K + 1, nx);
+  const SpikeCodingNetwork* net = ctrl->network();
+  if (net) {
+    r.N = net->size();
+    r.active_fraction = Vec::Zero(K + 1);
+  }
+  Vec z = plant.measure();
+  for (long k = 0;; ++k) {
+    const Vec u = ctrl->control(plant.x());
+    const Vec xhat = ctrl->estimate();
+    check_divergence(s, method, k, plant.x(), xhat, u);
+    r.x.row(k) = plant.x().transpose();
+    r.x_hat.row(k) = xhat.transpose();
+    r.u.row(k) = u.transpose();
+    r.z.row(k) = z.transpose();
+    r.P_diag.row(k) = ctrl->covariance_diagonal().transpose();
+    if (net && k > 0) {
+      const auto& sp = net->last_spikes();
+      std::set<int> distinct(sp.begin(), sp.end());
+      r.active_fraction(k) = static_cast<double>(distinct.size()) / r.N;
+      for (int i : sp) {
+        r.spike_steps.push_back(k);
+        r.spike_neurons.push_back(i);
+      }
+    }
+    if (k == K) break;
+    if (progress && progress_every > 0 && k % progress_every == 0 && !progress(k, K))
+      throw std::runtime_error("cancelled");
+    plant.step(u);
+    z = plant.measure();
+    try {
+      ctrl->update(z, u, s.reference(k), k + 1);
+    } catch (const SimulationDiverged& e) {
+      throw SimulationDiverged(method, e.step(), e.state(), e.why());  // name the method
+    }
+  }
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace snnctrl

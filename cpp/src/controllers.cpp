@@ -1,0 +1,210 @@
+#include "snnctrl/controllers.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace snnctrl {
+
+const std::vector<std::string>& method_names() {
+  static const std::vector<std::string> names = {"lqg", "lqr-msif", "snn-lqr-msif", "snn-msif+lqr", "lqr-sif"};
+  return names;
+}
+
+bool is_spiking_method(const std::string& m) { return m.rfind("snn-", 0) == 0; }
+
+Controller::Controller(const Scenario& s, std::string method)
+    : method_(std::move(method)), dt_(s.dt), feedback_(s.feedback) {
+  s.validate();
+  Kc_ = lqr(s.model.A, s.model.B, s.Qc, s.Rc).K;
+  model_hat_ = LinearModel(s.estimator.model_scale * s.model.A, s.model.B, s.model.C);
+  x_ref_ = s.reference(0);
+  x_ref_prev_ = x_ref_;
+}
+
+Vec Controller::advance_reference(const Vec& x_ref) {
+  x_ref_prev_ = x_ref_;
+  x_ref_ = x_ref;
+  return (x_ref_ - x_ref_prev_) / dt_;
+}
+
+namespace {
+
+Mat pinv(const Mat& M) { return M.completeOrthogonalDecomposition().pseudoInverse(); }
+
+// Filter + LQR: LQG (Kalman), LQR-MSIF, LQR-SIF.
+class FilterLqr final : public Controller {
+ public:
+  FilterLqr(const Scenario& s, const std::string& method, FilterKind kind, std::uint64_t seed)
+      : Controller(s, method), filter_(kind, model_hat_, s), prediction_rng_(seed, Stream::PredictionNoise) {}
+
+  Vec control(const Vec& x_true) const override {
+    const Vec& x = feedback_ == Feedback::TrueState ? x_true : filter_.x();
+    return -Kc_ * (x - x_ref_);
+  }
+  void update(const Vec& z, const Vec& u, const Vec& x_ref, long) override {
+    advance_reference(x_ref);
+    filter_.step(u, z, &prediction_rng_);
+  }
+  Vec estimate() const override { return filter_.x(); }
+  Vec covariance_diagonal() const override { return filter_.P().diagonal(); }
+
+ private:
+  Estimator filter_;
+  Rng prediction_rng_;
+};
+
+// The spiking estimator-controllers. `full` selects Fig. 3 (one network for estimation
+// and control, u = D_u r); otherwise Fig. 2 (spiking MSIF, LQR on the decoded estimate).
+class SpikingController final : public Controller {
+ public:
+  SpikingController(const Scenario& s, const std::string& method, bool full, std::uint64_t seed)
+      : Controller(s, method),
+        full_(full),
+        cfg_(s.network),
+        gain_source_(FilterKind::MSIF, model_hat_, s),
+        network_(build_network(s, seed)) {
+    if (s.estimator.time != FilterTime::Continuous)
+      throw InvalidArgument("estimator.time", "spiking methods implement the continuous-time filter");
+    build_silencing_schedule(s, seed);
+    u_ext_ = -Kc_ * (estimate() - x_ref_);
+  }
+
+  Vec control(const Vec&) const override {
+    if (!full_) return u_ext_;
+    const Vec y = network_.decoded();
+    return -Kc_S_ * (y.head(n_) - y.tail(n_));
+  }
+
+  void update(const Vec& z, const Vec& u, const Vec& x_ref, long k_next) override {
+    const Vec x_ref_dot = advance_reference(x_ref);
+    apply_silencing(k_next);
+    const Vec xhat = estimate();
+    const Mat K = gain_source_.gain(z - model_hat_.C * xhat);
+    network_.step(drive(K, z, u, x_ref_dot), k_next);
+    gain_source_.advance_covariance(K);
+    if (!full_) u_ext_ = -Kc_ * (estimate() - x_ref_);
+  }
+
+  Vec estimate() const override { return scale_.asDiagonal() * network_.decoded().head(n_); }
+  Vec covariance_diagonal() const override { return gain_source_.P().diagonal(); }
+  const SpikeCodingNetwork* network() const override { return &network_; }
+
+ private:
+  SpikeCodingNetwork build_network(const Scenario& s, std::uint64_t seed) {
+    n_ = s.model.nx();
+    scale_ = s.network.state_scale.size() ? s.network.state_scale : Vec::Ones(n_);
+    const Vec inv = scale_.cwiseInverse();
+    // Network coordinates xi = x / scale.
+    A_ = inv.asDiagonal() * model_hat_.A * scale_.asDiagonal();
+    B_ = inv.asDiagonal() * model_hat_.B;
+    C_ = model_hat_.C * scale_.asDiagonal();
+    Kc_S_ = Kc_ * scale_.asDiagonal();
+    const Decoders dec = draw_decoders(s, seed);
+    D_ = dec.D;
+    Mat G = D_;
+    if (full_) {
+      G.resize(2 * n_, D_.cols());
+      G << D_, dec.Dbar;
+    }
+    const Mat& Gt = cfg_.fast_weights == FastWeights::PaperCode ? D_ : G;
+    Vec T = spike_thresholds(Gt, cfg_.lam, cfg_.mu, cfg_.nu, cfg_.threshold_divisor);
+    SpikeCodingNetwork net(cfg_, G, T, s.dt, seed);
+    const Vec xi0 = inv.asDiagonal() * s.xhat0;
+    Vec y0(G.rows());
+    y0.head(n_) = xi0;
+    if (full_) y0.tail(n_) = inv.asDiagonal() * x_ref_;
+    const Vec r0 = cfg_.initial_rates == InitialRates::PinvD ? Vec(pinv(D_) * xi0) : Vec(pinv(G) * y0);
+    net.set_rates(r0);
+    return net;
+  }
+
+  void build_silencing_schedule(const Scenario& s, std::uint64_t seed) {
+    const int N = cfg_.N;
+    std::vector<int> order(N);
+    std::iota(order.begin(), order.end(), 0);
+    Rng rng(seed, Stream::Silencing);
+    for (int i = N - 1; i > 0; --i) std::swap(order[i], order[rng.next_u64() % (i + 1)]);  // Fisher-Yates
+    for (const auto& event : s.network.silencing) {
+      std::vector<int> who = event.neurons;
+      if (who.empty()) who.assign(order.begin(), order.begin() + std::lround(event.fraction * N));
+      schedule_.push_back({std::lround(event.t / s.dt), who});
+    }
+  }
+
+  void apply_silencing(long k) {
+    for (const auto& e : schedule_)
+      if (e.first == k) network_.silence(e.second);
+  }
+
+  // Voltage drive for the step (network coordinates); see docs/theory.md section 6.
+  Drive drive(const Mat& K, const Vec& z, const Vec& u, const Vec& x_ref_dot) const {
+    const Vec inv = scale_.cwiseInverse();
+    const Mat Kxi = inv.asDiagonal() * K;
+    const double lam = cfg_.lam;
+    const bool leaky = cfg_.leak == VoltageLeak::Leaky;
+    const long m = full_ ? 2 * n_ : n_;
+    Drive d{Vec::Zero(m), Mat::Zero(m, m)};
+    // Target derivative X' = c + L y (pure), then the leak form's lambda terms.
+    d.L.topLeftCorner(n_, n_) = A_ - Kxi * C_ + lam * Mat::Identity(n_, n_);
+    d.c.head(n_) = Kxi * z;
+    if (full_) {
+      const Mat BK = B_ * Kc_S_;
+      d.L.topLeftCorner(n_, n_) -= BK;
+      d.L.topRightCorner(n_, n_) = BK;
+      d.c.tail(n_) = inv.asDiagonal() * x_ref_dot;
+      if (leaky)
+        d.c.tail(n_) += lam * (inv.asDiagonal() * x_ref_);
+      else
+        d.L.bottomRightCorner(n_, n_) = lam * Mat::Identity(n_, n_);
+    } else {
+      d.c.head(n_) += B_ * u;
+    }
+    return d;
+  }
+
+  bool full_;
+  NetworkConfig cfg_;
+  long n_ = 0;
+  Vec scale_;
+  Mat A_, B_, C_, Kc_S_, D_;
+  Estimator gain_source_;  // MSIF covariance and gain (data independent for the MSIF)
+  SpikeCodingNetwork network_;
+  std::vector<std::pair<long, std::vector<int>>> schedule_;
+  Vec u_ext_;
+};
+
+}  // namespace
+
+Decoders draw_decoders(const Scenario& s, std::uint64_t seed) {
+  const auto& c = s.network;
+  const long n = s.model.nx();
+  Decoders d;
+  if (c.D.size()) {
+    d.D = c.D;
+  } else {
+    Rng rng(seed, Stream::DecoderD);
+    d.D = c.D_scale * rng.normal_matrix(n, c.N);
+    if (c.normalize_columns) d.D = c.D_scale * d.D.colwise().normalized();
+  }
+  if (c.Dbar.size()) {
+    d.Dbar = c.Dbar;
+  } else {
+    Rng rng(seed, Stream::DecoderDbar);
+    d.Dbar = c.Dbar_scale * rng.normal_matrix(n, c.N);
+  }
+  return d;
+}
+
+std::unique_ptr<Controller> make_controller(const Scenario& s, const std::string& method, std::uint64_t seed) {
+  if (method == "lqg") return std::make_unique<FilterLqr>(s, method, FilterKind::Kalman, seed);
+  if (method == "lqr-msif") return std::make_unique<FilterLqr>(s, method, FilterKind::MSIF, seed);
+  if (method == "lqr-sif") return std::make_unique<FilterLqr>(s, method, FilterKind::SIF, seed);
+  if (method == "snn-lqr-msif") return std::make_unique<SpikingController>(s, method, true, seed);
+  if (method == "snn-msif+lqr") return std::make_unique<SpikingController>(s, method, false, seed);
+  std::string known;
+  for (const auto& m : method_names()) known += (known.empty() ? "" : ", ") + m;
+  throw InvalidArgument("method", "unknown method '" + method + "' (known: " + known + ")");
+}
+
+}  // namespace snnctrl

@@ -1,0 +1,180 @@
+#include "snnctrl/filters.hpp"
+
+#include <cmath>
+
+namespace snnctrl {
+
+Vec saturate(const Vec& v, bool first_only) {
+  Vec out = v;
+  const long n = first_only ? std::min<long>(1, v.size()) : v.size();
+  for (long i = 0; i < n; ++i) out(i) = std::clamp(v(i), -1.0, 1.0);
+  return out;
+}
+
+namespace {
+Mat pinv(const Mat& M) { return M.completeOrthogonalDecomposition().pseudoInverse(); }
+bool same(const Mat& a, const Mat& b) { return a.rows() == b.rows() && a.cols() == b.cols() && a == b; }
+}  // namespace
+
+Mat msif_gain(const Mat& C, const Mat& P, const Mat& R, double delta, bool first_only) {
+  const Mat Pzz = C * P * C.transpose() + R;
+  const Vec s = saturate(Pzz.diagonal() / delta, first_only);
+  return pinv(C) * s.asDiagonal();
+}
+
+Mat sif_gain(const Mat& C, const Vec& innovation, double delta) {
+  return pinv(C) * saturate(innovation.cwiseAbs() / delta).asDiagonal();
+}
+
+RiccatiFlow::RiccatiFlow(const Mat& A, const Mat& Q, const Mat& S, double h) {
+  const long n = A.rows();
+  Mat H(2 * n, 2 * n);
+  H << -A.transpose(), S, Q, A;
+  const Mat E = expm(H * h);
+  F11_ = E.topLeftCorner(n, n);
+  F12_ = E.topRightCorner(n, n);
+  F21_ = E.bottomLeftCorner(n, n);
+  F22_ = E.bottomRightCorner(n, n);
+}
+
+Mat RiccatiFlow::apply(const Mat& P) const {
+  const Mat X = F11_ + F12_ * P;
+  const Mat Y = F21_ + F22_ * P;
+  // P = Y X^-1  <=>  X^T P^T = Y^T
+  Mat Pn = X.transpose().partialPivLu().solve(Y.transpose()).transpose();
+  return 0.5 * (Pn + Pn.transpose());
+}
+
+Mat riccati_rk4(const Mat& A, const Mat& Q, const Mat& S, const Mat& P, double h) {
+  auto f = [&](const Mat& p) -> Mat { return A * p + p * A.transpose() + Q - p * S * p; };
+  const Mat k1 = h * f(P);
+  const Mat k2 = h * f(P + 0.5 * k1);
+  const Mat k3 = h * f(P + 0.5 * k2);
+  const Mat k4 = h * f(P + k3);
+  return P + (k1 + 2 * k2 + 2 * k3 + k4) / 6.0;
+}
+
+Estimator::Estimator(FilterKind kind, const LinearModel& m, const Scenario& s)
+    : kind_(kind), A_(m.A), B_(m.B), C_(m.C), Q_(s.noise.Q), R_(s.noise.R), dt_(s.dt), cfg_(s.estimator) {
+  Rc_ = cfg_.measurement_density == MeasurementDensity::RTimesDt ? Mat(R_ * dt_) : R_;
+  Rc_inv_ = Rc_.inverse();
+  S_ = C_.transpose() * Rc_inv_ * C_;
+  if (cfg_.time == FilterTime::Continuous) {
+    if (cfg_.integrator == FilterIntegrator::Exact) kalman_flow_ = RiccatiFlow(A_, Q_, S_, dt_);
+  } else {
+    const auto d = zoh(A_, B_, dt_);
+    Ad_ = d.Ad;
+    Bd_ = d.Bd;
+    Qd_ = process_noise_covariance(A_, Q_, dt_);
+  }
+  reset(s.xhat0, s.P0);
+}
+
+void Estimator::reset(const Vec& x0, const Mat& P0) {
+  x_ = x0;
+  P_ = P0;
+  K_ = Mat::Zero(A_.rows(), C_.rows());
+}
+
+Mat Estimator::gain(const Vec& innovation) const {
+  switch (kind_) {
+    case FilterKind::Kalman:
+      return P_ * C_.transpose() * Rc_inv_;
+    case FilterKind::MSIF:
+      return msif_gain(C_, P_, R_, cfg_.delta, cfg_.sat_first_channel_only);
+    case FilterKind::SIF:
+      return sif_gain(C_, innovation, cfg_.delta);
+  }
+  return {};
+}
+
+void Estimator::advance_covariance(const Mat& K) {
+  const bool own = kind_ != FilterKind::Kalman && cfg_.msif_covariance == MsifCovariance::Own;
+  if (cfg_.integrator == FilterIntegrator::PaperCodeRk4) {
+    if (own) {
+      const Mat F = A_ - K * C_;
+      P_ = riccati_rk4(F, Q_ + K * Rc_ * K.transpose(), Mat::Zero(F.rows(), F.cols()), P_, dt_);
+    } else {
+      P_ = riccati_rk4(A_, Q_, S_, P_, dt_);
+    }
+    return;
+  }
+  if (!own) {
+    P_ = kalman_flow_.apply(P_);
+    return;
+  }
+  if (!same(K, flow_gain_)) {
+    const Mat F = A_ - K * C_;
+    msif_flow_ = RiccatiFlow(F, Q_ + K * Rc_ * K.transpose(), Mat::Zero(F.rows(), F.cols()), dt_);
+    flow_gain_ = K;
+  }
+  P_ = msif_flow_.apply(P_);
+}
+
+void Estimator::step(const Vec& u, const Vec& z, Rng* prediction_noise) {
+  if (cfg_.time == FilterTime::Discrete) {
+    step_discrete(u, z);
+    return;
+  }
+  Vec zhat = C_ * x_;
+  if (cfg_.noisy_prediction && prediction_noise != nullptr) {
+    zhat += psd_factor(R_) * prediction_noise->normal_vector(C_.rows());
+  }
+  const Vec innovation = z - zhat;
+  K_ = gain(innovation);
+  step_continuous(u, innovation, z);
+  advance_covariance(K_);
+}
+
+void Estimator::step_continuous(const Vec& u, const Vec& innovation, const Vec& z) {
+  const long n = A_.rows(), m = B_.cols(), p = C_.rows();
+  if (cfg_.integrator == FilterIntegrator::PaperCodeRk4) {
+    // Published code: xhat' = A xhat + B u + K * innovation, innovation frozen.
+    const Vec drive = B_ * u + K_ * innovation;
+    auto f = [&](const Vec& x) -> Vec { return A_ * x + drive; };
+    const Vec k1 = dt_ * f(x_);
+    const Vec k2 = dt_ * f(x_ + 0.5 * k1);
+    const Vec k3 = dt_ * f(x_ + 0.5 * k2);
+    const Vec k4 = dt_ * f(x_ + k3);
+    x_ += (k1 + 2 * k2 + 2 * k3 + k4) / 6.0;
+    return;
+  }
+  // Exact: xhat' = (A - K C) xhat + B u + K z with u and z held.
+  if (!same(K_, state_gain_)) {
+    Mat M = Mat::Zero(n + m + p, n + m + p);
+    M.topLeftCorner(n, n) = (A_ - K_ * C_) * dt_;
+    M.block(0, n, n, m) = B_ * dt_;
+    M.block(0, n + m, n, p) = K_ * dt_;
+    const Mat E = expm(M);
+    Phi_x_ = E.topLeftCorner(n, n);
+    Phi_u_ = E.block(0, n, n, m);
+    Phi_z_ = E.block(0, n + m, n, p);
+    state_gain_ = K_;
+  }
+  x_ = Phi_x_ * x_ + Phi_u_ * u + Phi_z_ * z;
+}
+
+void Estimator::step_discrete(const Vec& u, const Vec& z) {
+  const long n = A_.rows();
+  const Vec xp = Ad_ * x_ + Bd_ * u;
+  const Mat Pp = Ad_ * P_ * Ad_.transpose() + Qd_;
+  const Vec innovation = z - C_ * xp;
+  const Mat Szz = C_ * Pp * C_.transpose() + R_;
+  switch (kind_) {
+    case FilterKind::Kalman:
+      K_ = Szz.llt().solve(C_ * Pp).transpose();
+      break;
+    case FilterKind::MSIF:
+      K_ = pinv(C_) * saturate(Szz.diagonal() / cfg_.delta, cfg_.sat_first_channel_only).asDiagonal();
+      break;
+    case FilterKind::SIF:
+      K_ = sif_gain(C_, innovation, cfg_.delta);
+      break;
+  }
+  x_ = xp + K_ * innovation;
+  const Mat IKC = Mat::Identity(n, n) - K_ * C_;
+  P_ = IKC * Pp * IKC.transpose() + K_ * R_ * K_.transpose();  // Joseph form
+  P_ = 0.5 * (P_ + P_.transpose());
+}
+
+}  // namespace snnctrl

@@ -1,0 +1,124 @@
+#include "snnctrl/lti.hpp"
+
+#include <cmath>
+#include <complex>
+
+namespace snnctrl {
+
+LinearModel::LinearModel(Mat A_, Mat B_, Mat C_) : A(std::move(A_)), B(std::move(B_)), C(std::move(C_)) {
+  if (A.rows() == 0 || A.rows() != A.cols()) throw InvalidArgument("A", "must be square and non-empty");
+  if (B.rows() != A.rows() || B.cols() == 0)
+    throw InvalidArgument("B", "must have as many rows as A and at least one column");
+  if (C.cols() != A.rows() || C.rows() == 0)
+    throw InvalidArgument("C", "must have as many columns as A and at least one row");
+  require_finite(A, "A");
+  require_finite(B, "B");
+  require_finite(C, "C");
+}
+
+Mat expm(const Mat& M) {
+  require_finite(M, "expm argument");
+  static const double b[] = {64764752532480000.0, 32382376266240000.0, 7771770303897600.0,
+                             1187353796428800.0,  129060195264000.0,   10559470521600.0,
+                             670442572800.0,      33522128640.0,       1323241920.0,
+                             40840800.0,          960960.0,            16380.0,
+                             182.0,               1.0};
+  const long n = M.rows();
+  const double norm = M.cwiseAbs().rowwise().sum().maxCoeff();  // 1-norm of M^T, same bound
+  int s = 0;
+  const double theta13 = 5.371920351148152;
+  if (norm > theta13) s = std::max(0, static_cast<int>(std::ceil(std::log2(norm / theta13))));
+  const Mat A = M / std::ldexp(1.0, s);
+  const Mat I = Mat::Identity(n, n);
+  const Mat A2 = A * A, A4 = A2 * A2, A6 = A4 * A2;
+  const Mat U = A * (A6 * (b[13] * A6 + b[11] * A4 + b[9] * A2) + b[7] * A6 + b[5] * A4 + b[3] * A2 + b[1] * I);
+  const Mat V = A6 * (b[12] * A6 + b[10] * A4 + b[8] * A2) + b[6] * A6 + b[4] * A4 + b[2] * A2 + b[0] * I;
+  Mat R = (V - U).partialPivLu().solve(V + U);
+  for (int k = 0; k < s; ++k) R = R * R;
+  return R;
+}
+
+namespace {
+int numerical_rank(const Mat& M) {
+  Eigen::JacobiSVD<Mat> svd(M);
+  const auto& sv = svd.singularValues();
+  if (sv.size() == 0 || sv(0) == 0.0) return 0;
+  const double tol = std::max(M.rows(), M.cols()) * sv(0) * 1e-12;
+  int r = 0;
+  for (int i = 0; i < sv.size(); ++i) r += sv(i) > tol;
+  return r;
+}
+}  // namespace
+
+int controllability_rank(const Mat& A, const Mat& B) {
+  const long n = A.rows();
+  Mat ctrb(n, n * B.cols());
+  Mat block = B;
+  for (long k = 0; k < n; ++k) {
+    ctrb.middleCols(k * B.cols(), B.cols()) = block;
+    block = A * block;
+  }
+  return numerical_rank(ctrb);
+}
+
+bool is_controllable(const Mat& A, const Mat& B) { return controllability_rank(A, B) == A.rows(); }
+
+bool is_observable(const Mat& A, const Mat& C) {
+  return controllability_rank(A.transpose(), C.transpose()) == A.rows();
+}
+
+bool is_stabilizable(const Mat& A, const Mat& B) {
+  using CMat = Eigen::MatrixXcd;
+  Eigen::EigenSolver<Mat> es(A);
+  const long n = A.rows();
+  for (long i = 0; i < n; ++i) {
+    const std::complex<double> lam = es.eigenvalues()(i);
+    if (lam.real() < -1e-12) continue;
+    CMat pbh(n, n + B.cols());
+    pbh.leftCols(n) = lam * CMat::Identity(n, n) - A.cast<std::complex<double>>();
+    pbh.rightCols(B.cols()) = B.cast<std::complex<double>>();
+    Eigen::JacobiSVD<CMat> svd(pbh);
+    const auto& sv = svd.singularValues();
+    const double tol = (n + B.cols()) * std::max(1.0, sv(0)) * 1e-12;
+    int r = 0;
+    for (int j = 0; j < sv.size(); ++j) r += sv(j) > tol;
+    if (r < n) return false;
+  }
+  return true;
+}
+
+Discretized zoh(const Mat& A, const Mat& B, double dt) {
+  require_positive(dt, "dt");
+  const long n = A.rows(), m = B.cols();
+  Mat M = Mat::Zero(n + m, n + m);
+  M.topLeftCorner(n, n) = A * dt;
+  M.topRightCorner(n, m) = B * dt;
+  const Mat E = expm(M);
+  return {E.topLeftCorner(n, n), E.topRightCorner(n, m)};
+}
+
+Mat process_noise_covariance(const Mat& A, const Mat& Q, double dt) {
+  require_positive(dt, "dt");
+  const long n = A.rows();
+  Mat M = Mat::Zero(2 * n, 2 * n);
+  M.topLeftCorner(n, n) = -A * dt;
+  M.topRightCorner(n, n) = Q * dt;
+  M.bottomRightCorner(n, n) = A.transpose() * dt;
+  const Mat E = expm(M);
+  const Mat Phi = E.bottomRightCorner(n, n).transpose();
+  Mat Qd = Phi * E.topRightCorner(n, n);
+  return 0.5 * (Qd + Qd.transpose());
+}
+
+Mat psd_factor(const Mat& M) {
+  // Diagonal and positive definite inputs get the plain square root / Cholesky factor,
+  // so that independent channels stay independent draws.
+  if (M.isDiagonal(0.0)) return M.diagonal().cwiseMax(0.0).cwiseSqrt().asDiagonal();
+  Eigen::LLT<Mat> llt(M);
+  if (llt.info() == Eigen::Success) return llt.matrixL();
+  Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (M + M.transpose()));
+  const Vec d = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  return es.eigenvectors() * d.asDiagonal();
+}
+
+}  // namespace snnctrl

@@ -1,0 +1,166 @@
+#include "snnctrl/network.hpp"
+
+#include <cmath>
+
+namespace snnctrl {
+
+PaperWeights paper_weights(const Mat& A, const Mat& B, const Mat& C, const Mat& K, const Mat& Kc,
+                           const Mat& D, const Mat& Dbar, double lam, double mu) {
+  const long N = D.cols(), n = A.rows();
+  const Mat I = Mat::Identity(N, N);
+  PaperWeights w;
+  w.F = D.transpose() * B;                                                // (9)
+  w.Omega_s = D.transpose() * (A + lam * Mat::Identity(n, n)) * D;        // (10)
+  w.Omega_f = -(D.transpose() * D + mu * lam * lam * I);                  // (11)
+  w.Omega_k = -D.transpose() * K * C * D;                                 // (12)
+  w.F_k = D.transpose() * K;                                              // (13)
+  w.Omega_c = -D.transpose() * B * Kc * D;                                // (22)
+  w.Omega_bar = D.transpose() * B * Kc * Dbar;                            // (23)
+  w.Omega_bar_f = -(Dbar.transpose() * Dbar + mu * lam * lam * I);        // (24)
+  w.D_u = -Kc * (D - Dbar);                                               // (26)
+  return w;
+}
+
+Vec spike_thresholds(const Mat& G, double lam, double mu, double nu, double divisor) {
+  return (G.colwise().squaredNorm().transpose().array() + nu * lam + mu * lam * lam) / divisor;
+}
+
+SpikeCodingNetwork::SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thresholds, double dt,
+                                       std::uint64_t seed)
+    : cfg_(cfg), G_(std::move(G)), T_(std::move(thresholds)), dt_(dt), rng_(seed, Stream::NetworkNoise) {
+  const long N = G_.cols();
+  const bool compensated = cfg_.leak == VoltageLeak::Compensated;
+  a_ = compensated ? 0.0 : cfg_.lam;
+  kappa_ = compensated ? cfg_.mu * std::pow(cfg_.lam, 3) : 0.0;
+  reset_self_ = cfg_.fast_weights == FastWeights::Boerlin ? cfg_.mu * cfg_.lam * cfg_.lam : 0.0;
+  V_ = Vec::Zero(N);
+  r_ = Vec::Zero(N);
+  active_.assign(N, 1);
+  n_active_ = static_cast<int>(N);
+  cap_ = cfg_.max_spikes_per_step > 0 ? cfg_.max_spikes_per_step : static_cast<int>(N);
+  if (cfg_.dense_reference) dense_GtG_ = G_.transpose() * G_;
+}
+
+void SpikeCodingNetwork::set_rates(const Vec& r) { r_ = r; }
+
+void SpikeCodingNetwork::silence(const std::vector<int>& neurons) {
+  for (int i : neurons) {
+    if (active_[i]) --n_active_;
+    active_[i] = 0;
+  }
+}
+
+Vec SpikeCodingNetwork::project(const Vec& y) const { return G_.transpose() * y; }
+
+// G^T (phi c + psi L y0) + psi kappa r0: the whole deterministic drive of one step.
+Vec SpikeCodingNetwork::drive_terms(const Drive& d, double phi, double psi) const {
+  const Vec y0 = G_ * r_;
+  if (cfg_.dense_reference) {
+    const Mat W = G_.transpose() * d.L * G_;  // slow weights, formed densely
+    Vec out = phi * (G_.transpose() * d.c) + psi * (W * r_);
+    if (kappa_ != 0.0) out += psi * kappa_ * r_;
+    return out;
+  }
+  Vec out = project(phi * d.c + psi * (d.L * y0));
+  if (kappa_ != 0.0) out += psi * kappa_ * r_;
+  return out;
+}
+
+void SpikeCodingNetwork::step(const Drive& d, long step_index) {
+  if (cfg_.spike_mode == SpikeMode::Impulse)
+    step_impulse(d, step_index);
+  else
+    step_paper_code(d);
+}
+
+void SpikeCodingNetwork::fire(int i) {
+  r_(i) += 1.0;
+  if (cfg_.dense_reference) {
+    V_ -= dense_GtG_.col(i);
+  } else {
+    V_.noalias() -= G_.transpose() * G_.col(i);
+  }
+  V_(i) -= reset_self_;
+}
+
+void SpikeCodingNetwork::step_impulse(const Drive& d, long step_index) {
+  const double h = dt_, lam = cfg_.lam;
+  const double ea = std::exp(-a_ * h), el = std::exp(-lam * h);
+  const double phi = a_ > 0 ? (1.0 - ea) / a_ : h;
+  const double psi = std::abs(a_ - lam) > 1e-14 ? (el - ea) / (a_ - lam) : h * el;
+  const Vec drive = drive_terms(d, phi, psi);
+  V_ = ea * V_ + drive;
+  if (cfg_.voltage_noise > 0) V_ += (cfg_.voltage_noise * std::sqrt(h)) * rng_.normal_vector(V_.size());
+  r_ *= el;
+  spikes_.clear();
+  const long N = V_.size();
+  for (int count = 0;; ++count) {
+    int best = -1;
+    double best_margin = 0.0;
+    for (long i = 0; i < N; ++i) {
+      if (!active_[i]) continue;
+      const double m = V_(i) - T_(i);
+      if (m > best_margin) {
+        best_margin = m;
+        best = static_cast<int>(i);
+      }
+    }
+    if (best < 0) break;
+    if (count >= cap_)
+      throw SimulationDiverged("network", step_index, -1,
+                               "more than max_spikes_per_step = " + std::to_string(cap_) +
+                                   " spikes in one step (runaway network)");
+    fire(best);
+    spikes_.push_back(best);
+  }
+}
+
+void SpikeCodingNetwork::step_paper_code(const Drive& d) {
+  // Published code: s held from the previous threshold check, r frozen in the RK4 of V,
+  // a fresh noise draw at every stage, then RK4 of r' = -lambda r + s.
+  const double h = dt_, lam = cfg_.lam;
+  const long N = V_.size();
+  Vec s = Vec::Zero(N);
+  for (int i : spikes_) s(i) = 1.0;
+  Vec drive = drive_terms(d, 1.0, 1.0);
+  if (!spikes_.empty()) {
+    drive -= cfg_.dense_reference ? Vec(dense_GtG_ * s) : project(G_ * s);
+    drive -= reset_self_ * s;
+  }
+  const double sigma = cfg_.voltage_noise;
+  auto f = [&](const Vec& v) -> Vec {
+    Vec out = -lam * v + drive;
+    if (sigma > 0) out += sigma * rng_.normal_vector(N);
+    return out;
+  };
+  const Vec k1 = h * f(V_);
+  const Vec k2 = h * f(V_ + 0.5 * k1);
+  const Vec k3 = h * f(V_ + 0.5 * k2);
+  const Vec k4 = h * f(V_ + k3);
+  V_ += (k1 + 2 * k2 + 2 * k3 + k4) / 6.0;
+  spikes_.clear();
+  s.setZero();
+  for (long i = 0; i < N; ++i)
+    if (active_[i] && V_(i) >= T_(i)) {
+      spikes_.push_back(static_cast<int>(i));
+      s(i) = 1.0;
+    }
+  auto g = [&](const Vec& r) -> Vec { return -lam * r + s; };
+  const Vec q1 = h * g(r_);
+  const Vec q2 = h * g(r_ + 0.5 * q1);
+  const Vec q3 = h * g(r_ + 0.5 * q2);
+  const Vec q4 = h * g(r_ + q3);
+  r_ += (q1 + 2 * q2 + 2 * q3 + q4) / 6.0;
+}
+
+void SpikeCodingNetwork::restore(const State& s) {
+  V_ = s.V;
+  r_ = s.r;
+  spikes_ = s.spikes;
+  active_ = s.active;
+  n_active_ = 0;
+  for (char a : active_) n_active_ += a;
+  rng_.set_state(s.rng);
+}
+
+}  // namespace snnctrl

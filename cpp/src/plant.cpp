@@ -1,0 +1,61 @@
+#include "snnctrl/plant.hpp"
+
+#include <cmath>
+
+namespace snnctrl {
+
+Plant::Plant(const Scenario& s, std::uint64_t seed)
+    : A_(s.model.A),
+      B_(s.model.B),
+      C_(s.model.C),
+      dt_(s.dt),
+      process_(s.noise.process),
+      x_(s.x0),
+      process_rng_(seed, Stream::PlantNoise),
+      sensor_rng_(seed, Stream::SensorNoise) {
+  if (process_ == ProcessNoiseModel::ZohSpectralDensity) {
+    const auto d = zoh(A_, B_, dt_);
+    Ad_ = d.Ad;
+    Bd_ = d.Bd;
+    Lq_ = psd_factor(process_noise_covariance(A_, s.noise.Q, dt_));
+  } else {
+    Lq_ = psd_factor(s.noise.Q);
+  }
+  Lr_ = psd_factor(s.noise.R);
+  outlier_factor_by_step_.assign(s.steps + 1, 1.0);
+  for (const auto& o : s.noise.outliers) {
+    const long k = s.outlier_step(o);
+    if (k >= 0 && k <= s.steps) outlier_factor_by_step_[k] *= o.factor;
+  }
+}
+
+Vec Plant::dynamics(const Vec& x, const Vec& u, const Vec& w) const { return A_ * x + B_ * u + w; }
+
+void Plant::step(const Vec& u) {
+  const long n = x_.size();
+  if (process_ == ProcessNoiseModel::ZohSpectralDensity) {
+    x_ = Ad_ * x_ + Bd_ * u + Lq_ * process_rng_.normal_vector(n);
+  } else {
+    // Published code: RK4 of A x + B u + sqrt(Q) randn, a fresh draw in every stage.
+    const Vec k1 = dt_ * dynamics(x_, u, Lq_ * process_rng_.normal_vector(n));
+    const Vec k2 = dt_ * dynamics(x_ + 0.5 * k1, u, Lq_ * process_rng_.normal_vector(n));
+    const Vec k3 = dt_ * dynamics(x_ + 0.5 * k2, u, Lq_ * process_rng_.normal_vector(n));
+    const Vec k4 = dt_ * dynamics(x_ + k3, u, Lq_ * process_rng_.normal_vector(n));
+    x_ += (k1 + 2 * k2 + 2 * k3 + k4) / 6.0;
+  }
+  ++k_;
+}
+
+Vec Plant::measure() {
+  const double f = k_ < static_cast<long>(outlier_factor_by_step_.size()) ? outlier_factor_by_step_[k_] : 1.0;
+  return C_ * x_ + f * (Lr_ * sensor_rng_.normal_vector(C_.rows()));
+}
+
+void Plant::restore(const State& s) {
+  x_ = s.x;
+  k_ = s.k;
+  process_rng_.set_state(s.process_rng);
+  sensor_rng_.set_state(s.sensor_rng);
+}
+
+}  // namespace snnctrl
