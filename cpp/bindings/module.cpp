@@ -19,7 +19,8 @@ PYBIND11_MODULE(_core, m) {
     } catch (const snnctrl::InvalidArgument& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
     } catch (const snnctrl::SimulationDiverged& e) {
-      py::object exc = diverged(e.what());
+      py::object cls = py::reinterpret_borrow<py::object>(diverged.ptr());
+      py::object exc = cls(e.what());
       exc.attr("step") = e.step();
       exc.attr("state") = e.state();
       PyErr_SetObject(diverged.ptr(), exc.ptr());

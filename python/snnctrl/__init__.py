@@ -1,0 +1,18 @@
+"""snnctrl: concurrent state estimation and control with spike coding networks.
+
+One C++/Eigen core (``snnctrl._core``) computes everything; this package converts
+numpy arrays and TOML scenarios for it, and adds the CLI, plots and reports.
+"""
+
+from .api import decoders, lqr, methods, simulate
+from .errors import ScenarioError, SimulationDiverged
+from .presets import load_scenario, preset_names, preset_text
+from .results import SimulationResult
+from .scenario import Scenario
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Scenario", "ScenarioError", "SimulationDiverged", "SimulationResult", "decoders", "load_scenario",
+    "lqr", "methods", "preset_names", "preset_text", "simulate", "__version__",
+]

@@ -1,0 +1,120 @@
+"""The numpy API: control design helpers and the closed-loop simulation."""
+
+import numpy as np
+
+from . import _core
+from ._matrices import as_matrix
+from .presets import load_scenario
+from .results import SimulationResult
+
+
+def lqr(A, B, Q, R):
+    """Continuous-time linear quadratic regulator (python-control's convention).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        System matrix.
+    B : array_like, shape (n, m)
+        Input matrix.
+    Q : array_like, shape (n, n)
+        State weight (symmetric positive semidefinite).
+    R : array_like, shape (m, m)
+        Input weight (symmetric positive definite).
+
+    Returns
+    -------
+    K : numpy.ndarray, shape (m, n)
+        Gain of ``u = -K x``.
+    S : numpy.ndarray, shape (n, n)
+        Stabilising solution of the algebraic Riccati equation.
+    E : numpy.ndarray, shape (n,)
+        Closed-loop eigenvalues (of ``A - B K``).
+
+    Raises
+    ------
+    ValueError
+        On shape mismatch, NaN/Inf, an indefinite R or an unstabilisable (A, B).
+    """
+    A = as_matrix(A, "A")
+    n = A.shape[0]
+    if A.shape != (n, n):
+        raise ValueError(f"A: must be square, got {A.shape}")
+    B = np.asarray(B, dtype=float)
+    if B.ndim == 1:
+        B = B.reshape(n, -1) if B.size % n == 0 else B
+    B = as_matrix(B, "B")
+    if B.shape[0] != n:
+        raise ValueError(f"B: expected {n} rows, got {B.shape[0]}")
+    Q = as_matrix(Q, "Q", (n, n))
+    R = as_matrix(R, "R", (B.shape[1], B.shape[1]))
+    K, S, E = _core.lqr(A, B, Q, R)
+    return np.asarray(K), np.asarray(S), np.asarray(E)
+
+
+def methods():
+    """Names of the closed-loop methods.
+
+    Returns
+    -------
+    list of str
+        ``lqg``, ``lqr-msif``, ``snn-lqr-msif``, ``snn-msif+lqr`` and ``lqr-sif``.
+    """
+    return list(_core.method_names())
+
+
+def simulate(scenario, method, seed=0, progress=None):
+    """Run one closed-loop simulation.
+
+    Parameters
+    ----------
+    scenario : str, pathlib.Path or Scenario
+        Preset name, TOML path or scenario object.
+    method : str
+        One of :func:`methods`.
+    seed : int, optional
+        Seed of every random stream of the run (plant, sensor, network noise,
+        decoders, silencing). The same seed gives the same arrays, bit for bit, and
+        every method sees the same plant and sensor noise.
+    progress : callable, optional
+        Called as ``progress(k, steps)`` about a hundred times during the run; a false
+        return value cancels it.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    ValueError
+        On a bad method name or seed.
+    SimulationDiverged
+        When the run leaves the finite region; ``.step`` and ``.state`` say where.
+    """
+    sc = load_scenario(scenario)
+    if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0 or seed >= 2**64:
+        raise ValueError(f"seed: must be an integer in [0, 2**64), got {seed!r}")
+    if method not in _core.method_names():
+        raise ValueError(f"method: unknown method {method!r} (known: {', '.join(_core.method_names())})")
+    every = max(1, sc.steps // 100) if progress is not None else 0
+    raw = _core.simulate(sc._core, method, int(seed), progress, every)
+    return SimulationResult(raw, sc.t_avg)
+
+
+def decoders(scenario, seed=0):
+    """The decoders ``D`` and ``Dbar`` a spiking run of this scenario and seed uses.
+
+    Parameters
+    ----------
+    scenario : str, pathlib.Path or Scenario
+        Preset name, TOML path or scenario object.
+    seed : int, optional
+        Run seed.
+
+    Returns
+    -------
+    D, Dbar : numpy.ndarray, shape (nx, N)
+    """
+    sc = load_scenario(scenario)
+    D, Dbar = _core.draw_decoders(sc._core, int(seed))
+    return np.asarray(D), np.asarray(Dbar)

@@ -1,0 +1,108 @@
+"""The result of one closed-loop run and the metrics computed from it."""
+
+import numpy as np
+
+
+class SimulationResult:
+    """Recorded arrays of one run of one method.
+
+    Attributes
+    ----------
+    method : str
+        Method name.
+    seed : int
+        Seed of the run.
+    t : numpy.ndarray
+        Times, shape ``(steps + 1,)``.
+    x, x_hat : numpy.ndarray
+        True and estimated states, shape ``(steps + 1, nx)``.
+    u : numpy.ndarray
+        Controls, shape ``(steps + 1, nu)``; row k acts over step k.
+    z : numpy.ndarray
+        Measurements, shape ``(steps + 1, nz)``.
+    P_diag : numpy.ndarray
+        Diagonal of the estimator covariance, shape ``(steps + 1, nx)``.
+    lqr_gain : numpy.ndarray
+        LQR gain ``K_c``.
+    spike_steps, spike_neurons : numpy.ndarray
+        Spike events as (step, neuron) pairs (spiking methods; empty otherwise).
+    active_fraction : numpy.ndarray
+        Share of neurons that spiked in each step (spiking methods).
+    N : int
+        Number of neurons (0 for non-spiking methods).
+    t_avg : float
+        Start of the averaging window.
+    wall_seconds : float
+        Wall time of the run in the core.
+    """
+
+    def __init__(self, raw, t_avg):
+        self.method = raw["method"]
+        self.seed = int(raw["seed"])
+        for key in ("t", "x", "x_hat", "u", "z", "P_diag", "lqr_gain", "spike_steps", "spike_neurons",
+                    "active_fraction"):
+            setattr(self, key, np.asarray(raw[key]))
+        self.N = int(raw["N"])
+        self.wall_seconds = float(raw["wall_seconds"])
+        self.t_avg = float(t_avg)
+
+    @property
+    def is_spiking(self):
+        """True for the spiking methods."""
+        return self.N > 0
+
+    @property
+    def steps(self):
+        """Number of steps."""
+        return self.t.size - 1
+
+    def _window(self):
+        return self.t >= self.t_avg - 1e-9
+
+    @property
+    def avg_abs_state(self):
+        """Mean ``|x_i|`` over ``t >= t_avg`` per state (the paper's averaged error)."""
+        return np.mean(np.abs(self.x[self._window()]), axis=0)
+
+    @property
+    def avg_abs_est_error(self):
+        """Mean ``|x_i - x_hat_i|`` over ``t >= t_avg`` per state."""
+        w = self._window()
+        return np.mean(np.abs(self.x[w] - self.x_hat[w]), axis=0)
+
+    @property
+    def spike_count(self):
+        """Number of spikes emitted."""
+        return int(self.spike_steps.size)
+
+    @property
+    def spike_fraction(self):
+        """Spikes emitted / (N x steps); NaN for non-spiking methods."""
+        return self.spike_count / (self.N * self.steps) if self.N else float("nan")
+
+    @property
+    def max_active_fraction(self):
+        """Largest share of neurons active in one step; NaN for non-spiking methods."""
+        return float(np.max(self.active_fraction)) if self.N else float("nan")
+
+    def summary(self):
+        """Metrics as a JSON-ready dictionary.
+
+        Returns
+        -------
+        dict
+        """
+        out = {
+            "avg_abs_state": self.avg_abs_state.tolist(),
+            "avg_abs_est_error": self.avg_abs_est_error.tolist(),
+            "wall_s": self.wall_seconds,
+        }
+        if self.is_spiking:
+            out["spike_fraction"] = self.spike_fraction
+            out["max_active_fraction"] = self.max_active_fraction
+            out["spike_count"] = self.spike_count
+            out["N"] = self.N
+        return out
+
+    def __repr__(self):
+        return f"SimulationResult(method={self.method!r}, seed={self.seed}, steps={self.steps})"
