@@ -28,7 +28,32 @@ Vec Controller::advance_reference(const Vec& x_ref) {
   return (x_ref_ - x_ref_prev_) / dt_;
 }
 
+void Controller::save(ByteWriter& w) const {
+  w.put(x_ref_);
+  w.put(x_ref_prev_);
+}
+
+void Controller::load(ByteReader& r) {
+  r.get(x_ref_);
+  r.get(x_ref_prev_);
+}
+
 namespace {
+
+void save_estimator(ByteWriter& w, const Estimator& e) {
+  w.put(e.x());
+  w.put(e.P());
+  w.put(e.last_gain());
+}
+
+void load_estimator(ByteReader& r, Estimator& e) {
+  Vec x;
+  Mat P, K;
+  r.get(x);
+  r.get(P);
+  r.get(K);
+  e.set_state(x, P, K);
+}
 
 Mat pinv(const Mat& M) { return M.completeOrthogonalDecomposition().pseudoInverse(); }
 
@@ -48,6 +73,19 @@ class FilterLqr final : public Controller {
   }
   Vec estimate() const override { return filter_.x(); }
   Vec covariance_diagonal() const override { return filter_.P().diagonal(); }
+  std::unique_ptr<Controller> clone() const override { return std::make_unique<FilterLqr>(*this); }
+  void save(ByteWriter& w) const override {
+    Controller::save(w);
+    save_estimator(w, filter_);
+    w.put(prediction_rng_.state());
+  }
+  void load(ByteReader& r) override {
+    Controller::load(r);
+    load_estimator(r, filter_);
+    std::array<std::uint64_t, 4> st{};
+    r.get(st);
+    prediction_rng_.set_state(st);
+  }
 
  private:
   Estimator filter_;
@@ -89,6 +127,33 @@ class SpikingController final : public Controller {
   Vec estimate() const override { return scale_.asDiagonal() * network_.decoded().head(n_); }
   Vec covariance_diagonal() const override { return gain_source_.P().diagonal(); }
   const SpikeCodingNetwork* network() const override { return &network_; }
+  std::unique_ptr<Controller> clone() const override { return std::make_unique<SpikingController>(*this); }
+  void save(ByteWriter& w) const override {
+    Controller::save(w);
+    save_estimator(w, gain_source_);
+    w.put(u_ext_);
+    const auto st = network_.save();
+    w.put(st.V);
+    w.put(st.r);
+    w.put(st.spikes);
+    w.put(st.active);
+    w.put(st.rng);
+  }
+  void load(ByteReader& r) override {
+    Controller::load(r);
+    load_estimator(r, gain_source_);
+    r.get(u_ext_);
+    SpikeCodingNetwork::State st;
+    r.get(st.V);
+    r.get(st.r);
+    r.get(st.spikes);
+    r.get(st.active);
+    r.get(st.rng);
+    if (st.V.size() != network_.size() || st.r.size() != network_.size() ||
+        static_cast<int>(st.active.size()) != network_.size())
+      throw InvalidArgument("state", "network size does not match");
+    network_.restore(st);
+  }
 
  private:
   SpikeCodingNetwork build_network(const Scenario& s, std::uint64_t seed) {

@@ -51,6 +51,23 @@ Vec Plant::measure() {
   return C_ * x_ + f * (Lr_ * sensor_rng_.normal_vector(C_.rows()));
 }
 
+void Plant::save(ByteWriter& w) const {
+  w.put(x_);
+  w.put(k_);
+  w.put(process_rng_.state());
+  w.put(sensor_rng_.state());
+}
+
+void Plant::load(ByteReader& r) {
+  State s;
+  r.get(s.x);
+  r.get(s.k);
+  r.get(s.process_rng);
+  r.get(s.sensor_rng);
+  if (s.x.size() != x_.size()) throw InvalidArgument("state", "plant state size does not match");
+  restore(s);
+}
+
 void Plant::restore(const State& s) {
   x_ = s.x;
   k_ = s.k;

@@ -9,6 +9,7 @@
 #include "snnctrl/filters.hpp"
 #include "snnctrl/network.hpp"
 #include "snnctrl/riccati.hpp"
+#include "snnctrl/state_buffer.hpp"
 
 namespace snnctrl {
 
@@ -28,6 +29,10 @@ class Controller {
   virtual Vec covariance_diagonal() const = 0;
   // Spiking controllers only.
   virtual const SpikeCodingNetwork* network() const { return nullptr; }
+  // Deep copy (FMU get/set state) and byte serialisation of the dynamic state.
+  virtual std::unique_ptr<Controller> clone() const = 0;
+  virtual void save(ByteWriter& w) const;
+  virtual void load(ByteReader& r);
   const Mat& lqr_gain() const { return Kc_; }
   const std::string& method() const { return method_; }
 

@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "snnctrl/rng.hpp"
+#include "snnctrl/state_buffer.hpp"
 #include "snnctrl/scenario.hpp"
 
 namespace snnctrl {
@@ -27,6 +28,8 @@ class Plant {
   };
   State save() const { return {x_, k_, process_rng_.state(), sensor_rng_.state()}; }
   void restore(const State& s);
+  void save(ByteWriter& w) const;
+  void load(ByteReader& r);
 
  private:
   Vec dynamics(const Vec& x, const Vec& u, const Vec& w) const;

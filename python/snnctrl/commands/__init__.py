@@ -1,0 +1,1 @@
+"""Sub-commands of the ``snnctrl`` CLI, one module each."""

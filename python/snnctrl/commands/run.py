@@ -1,0 +1,54 @@
+"""``snnctrl run``: simulate methods on a scenario, print Table 3, write outputs."""
+
+import sys
+
+from ..presets import load_scenario
+from ..runner import DEFAULT_METHODS, format_table, parse_methods, run_methods, save_outputs
+
+
+def register(sub):
+    """Add the ``run`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The CLI's sub-parsers.
+    """
+    p = sub.add_parser(
+        "run", help="run methods on a scenario, print averaged errors, write figures",
+        description="Simulate each method on the same scenario and seed (paired noise), print the averaged "
+                    "|state| after the scenario's averaging time (the paper's Table 3), and write "
+                    "summary.json, timeseries.npz and PNG figures to --out.")
+    p.add_argument("scenario", metavar="SCENARIO_OR_TOML",
+                   help="a preset name (see 'snnctrl scenarios') or a path to a scenario TOML file")
+    p.add_argument("--methods", metavar="M1,M2",
+                   help=f"comma-separated methods (default: {','.join(DEFAULT_METHODS)}; also lqr-sif)")
+    p.add_argument("--seed", type=int, default=0, help="seed of every random stream (default 0)")
+    p.add_argument("--out", metavar="DIR", default="out", help="output folder (default ./out)")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args):
+    """Execute ``snnctrl run``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments.
+
+    Returns
+    -------
+    int
+        Exit status.
+    """
+    if args.seed < 0:
+        raise ValueError("--seed: must be >= 0")
+    scenario = load_scenario(args.scenario)
+    methods = parse_methods(args.methods)
+    results = run_methods(scenario, methods, seed=args.seed, show_progress=not args.quiet)
+    print(format_table(scenario, results))
+    files = save_outputs(args.out, scenario, args.seed, results, figures=not args.no_figures)
+    print(f"wrote {len(files)} files to {args.out}", file=sys.stderr)
+    return 0

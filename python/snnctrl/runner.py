@@ -1,0 +1,189 @@
+"""Run several methods on one scenario and seed (paired noise), and save the outputs."""
+
+import json
+import pathlib
+
+import numpy as np
+
+from .api import methods as all_methods
+from .api import simulate
+from .presets import load_scenario
+from .progress import ProgressBar
+
+#: Methods ``snnctrl run`` uses when none are given.
+DEFAULT_METHODS = ("lqg", "lqr-msif", "snn-lqr-msif", "snn-msif+lqr")
+
+
+def parse_methods(text):
+    """Split a comma-separated method list and check every name.
+
+    Parameters
+    ----------
+    text : str or None
+        ``"m1,m2"``; None means :data:`DEFAULT_METHODS`.
+
+    Returns
+    -------
+    list of str
+    """
+    if text is None:
+        return list(DEFAULT_METHODS)
+    names = [m.strip() for m in text.split(",") if m.strip()]
+    if not names:
+        raise ValueError("--methods: give at least one method")
+    known = all_methods()
+    bad = [m for m in names if m not in known]
+    if bad:
+        raise ValueError(f"--methods: unknown method(s) {', '.join(bad)} (known: {', '.join(known)})")
+    return names
+
+
+def run_methods(scenario, methods, seed=0, show_progress=True):
+    """Simulate each method on the same scenario and seed.
+
+    Parameters
+    ----------
+    scenario : str, pathlib.Path or Scenario
+        Preset name, TOML path or scenario.
+    methods : list of str
+        Method names.
+    seed : int
+        Seed shared by all methods (paired comparison).
+    show_progress : bool
+        Draw a progress bar on stderr for runs longer than a second.
+
+    Returns
+    -------
+    dict
+        Method name to :class:`~snnctrl.SimulationResult`, in the given order.
+    """
+    sc = load_scenario(scenario)
+    bar = ProgressBar(sc.steps * len(methods), label=f"{sc.name}") if show_progress else None
+    results = {}
+    for i, m in enumerate(methods):
+        cb = bar.step_callback(i * sc.steps) if bar else None
+        results[m] = simulate(sc, m, seed=seed, progress=cb)
+    if bar:
+        bar.close()
+    return results
+
+
+def summary_dict(scenario, seed, results):
+    """The ``summary.json`` content.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario run.
+    seed : int
+        Its seed.
+    results : dict
+        Method name to result.
+
+    Returns
+    -------
+    dict
+    """
+    first = next(iter(results.values()))
+    return {
+        "scenario": scenario.name,
+        "source": scenario.source,
+        "seed": int(seed),
+        "dt": scenario.dt,
+        "steps": scenario.steps,
+        "t_avg": scenario.t_avg,
+        "lqr_gain": np.asarray(first.lqr_gain).tolist(),
+        "methods": {m: r.summary() for m, r in results.items()},
+    }
+
+
+def format_table(scenario, results, state_names=None):
+    """A text table of averaged ``|x_i|`` after ``t_avg`` per state and method (Table 3).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario run.
+    results : dict
+        Method name to result.
+    state_names : list of str, optional
+        Row labels.
+
+    Returns
+    -------
+    str
+    """
+    names = state_names or state_labels(scenario)
+    methods = list(results)
+    width = max(12, *(len(m) + 2 for m in methods))
+    lines = [f"Averaged |x| for t >= {scenario.t_avg:g} s ({scenario.name})",
+             f"{'state':10s}" + "".join(f"{m:>{width}s}" for m in methods)]
+    for i, name in enumerate(names):
+        lines.append(f"{name:10s}" + "".join(f"{results[m].avg_abs_state[i]:>{width}.4g}" for m in methods))
+    spiking = [m for m in methods if results[m].is_spiking]
+    if spiking:
+        lines.append(f"{'spikes %':10s}" + "".join(
+            f"{100 * results[m].spike_fraction:>{width}.3g}" if results[m].is_spiking else f"{'-':>{width}s}"
+            for m in methods))
+    lines.append(f"{'wall s':10s}" + "".join(f"{results[m].wall_seconds:>{width}.3g}" for m in methods))
+    return "\n".join(lines)
+
+
+def state_labels(scenario):
+    """Readable state names for the presets' models.
+
+    Parameters
+    ----------
+    scenario : Scenario
+
+    Returns
+    -------
+    list of str
+    """
+    kind = scenario.config["model"]["kind"]
+    if kind == "clohessy-wiltshire":
+        return ["x (m)", "y (m)", "z (m)", "vx (m/s)", "vy (m/s)", "vz (m/s)"]
+    if kind == "double-integrator":
+        return ["x1", "x2"]
+    return [f"x{i + 1}" for i in range(scenario.nx)]
+
+
+def save_outputs(out_dir, scenario, seed, results, figures=True):
+    """Write ``summary.json``, ``timeseries.npz`` and the figures.
+
+    Parameters
+    ----------
+    out_dir : str or pathlib.Path
+        Output folder (created).
+    scenario : Scenario
+        The scenario run.
+    seed : int
+        Its seed.
+    results : dict
+        Method name to result.
+    figures : bool
+        Also write PNG figures.
+
+    Returns
+    -------
+    list of pathlib.Path
+        Files written.
+    """
+    out = pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    summary = out / "summary.json"
+    summary.write_text(json.dumps(summary_dict(scenario, seed, results), indent=2))
+    written.append(summary)
+    arrays = {}
+    for m, r in results.items():
+        for key in ("t", "x", "x_hat", "u", "z", "P_diag", "spike_steps", "spike_neurons", "active_fraction"):
+            arrays[f"{m}/{key}"] = getattr(r, key)
+    ts = out / "timeseries.npz"
+    np.savez_compressed(ts, **arrays)
+    written.append(ts)
+    if figures:
+        from . import plots
+
+        written += plots.write_run_figures(out, scenario, results)
+    return written
