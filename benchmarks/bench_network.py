@@ -44,6 +44,8 @@ def _parse():
     p.add_argument("--large-steps", type=int, default=100, help="steps of the N = 10^6 run (default 100)")
     p.add_argument("--no-numpy-large", action="store_true", help="skip numpy at N = 10^6")
     p.add_argument("--out", default=RESULTS, help="output folder")
+    p.add_argument("--core-driver", default=os.path.join(ROOT, "build", "bench", "benchmarks", "bench_core"),
+                   help="C++ driver for (a) without Python (used when it exists; see README)")
     p.add_argument("--child", nargs=3, metavar=("IMPL", "N", "STEPS"), help=argparse.SUPPRESS)
     return p.parse_args()
 
@@ -153,6 +155,26 @@ def environment():
 
 
 # ------------------------------------------------------------------ (a) full run
+def run_driver(sc, repeats):
+    """The full run timed by the C++ driver (no Python in the loop), if it is built."""
+    path = ARGS.core_driver
+    if not path or not os.path.exists(path):
+        return None
+    import tempfile
+    with tempfile.NamedTemporaryFile("w", suffix=".txt", delete=False) as f:
+        f.write(sc.to_text())
+    try:
+        p = subprocess.run([path, f.name, METHOD, str(SEED), str(repeats)], capture_output=True, text=True)
+    finally:
+        os.unlink(f.name)
+    if p.returncode != 0:
+        return {"error": p.stderr.strip()}
+    out = json.loads(p.stdout)
+    rows = [{"wall": w} for w in out["wall"]]
+    return {"path": os.path.relpath(path, ROOT), "built": time.ctime(os.path.getmtime(path)),
+            "wall_s": stats(rows, "wall"), "spikes": out["spikes"]}
+
+
 def bench_full_run(rounds, cpp_per_round):
     sc = scenario()
     run_cpp(sc)  # warm-up
@@ -172,6 +194,7 @@ def bench_full_run(rounds, cpp_per_round):
     }
     out["ratio_numpy_lowrank_over_cpp"] = out["numpy_lowrank_wall_s"]["median"] / out["cpp_wall_s"]["median"]
     out["ratio_numpy_dense_over_cpp"] = out["numpy_dense_wall_s"]["median"] / out["cpp_wall_s"]["median"]
+    out["cpp_driver"] = run_driver(sc, rounds * cpp_per_round)
     out["target_s"] = TARGET_FULL_RUN_S
     out["meets_target"] = out["cpp_wall_s"]["median"] < TARGET_FULL_RUN_S
     return out
@@ -322,14 +345,21 @@ def write_markdown(res, path):
              f"| C++ core via `snnctrl.simulate` | {fmt_ms(a['cpp_wall_s']['median'])} | "
              f"{fmt_ms(a['cpp_wall_s']['min'])} | {a['cpp_wall_s']['n']} | {a['cpp_spikes']} | 1 |",
              f"| C++ core, its own `wall_seconds` | {fmt_ms(a['cpp_core_wall_s']['median'])} | "
-             f"{fmt_ms(a['cpp_core_wall_s']['min'])} | {a['cpp_core_wall_s']['n']} | | |",
+             f"{fmt_ms(a['cpp_core_wall_s']['min'])} | {a['cpp_core_wall_s']['n']} | | |"]
+    drv = a.get("cpp_driver")
+    if drv and "wall_s" in drv:
+        lines.append(f"| C++ driver `bench_core`, no Python (built {drv['built']}) | {fmt_ms(drv['wall_s']['median'])} | "
+                     f"{fmt_ms(drv['wall_s']['min'])} | {drv['wall_s']['n']} | {drv['spikes']} | "
+                     f"{drv['wall_s']['median'] / a['cpp_wall_s']['median']:.2f} |")
+    lines += [
              f"| numpy, low-rank `G^T (M (G r))` | {fmt_ms(a['numpy_lowrank_wall_s']['median'])} | "
              f"{fmt_ms(a['numpy_lowrank_wall_s']['min'])} | {a['numpy_lowrank_wall_s']['n']} | {a['numpy_spikes']} | "
              f"{a['ratio_numpy_lowrank_over_cpp']:.1f} |",
              f"| numpy, dense N x N weights | {fmt_ms(a['numpy_dense_wall_s']['median'])} | "
              f"{fmt_ms(a['numpy_dense_wall_s']['min'])} | {a['numpy_dense_wall_s']['n']} | {a['numpy_spikes']} | "
              f"{a['ratio_numpy_dense_over_cpp']:.1f} |",
-             "",
+             ""]
+    lines += [
              f"Target: under {a['target_s'] * 1e3:.0f} ms on one core: "
              f"**{'met' if a['meets_target'] else 'not met'}** (median {fmt_ms(a['cpp_wall_s']['median'])} ms). "
              "numpy draws its own noise, so its spike count differs slightly from the core's.", ""]

@@ -1,0 +1,53 @@
+// Times snnctrl::simulate on a scenario in the core's text form (Scenario.to_text()
+// in Python), without Python: bench_core SCENARIO.txt METHOD SEED REPEATS.
+// Prints one JSON line: every wall time (s, measured here and by the core), spikes.
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <vector>
+
+#include "snnctrl/closed_loop.hpp"
+#include "snnctrl/scenario_io.hpp"
+
+int main(int argc, char** argv) {
+  if (argc != 5) {
+    std::cerr << "usage: bench_core SCENARIO.txt METHOD SEED REPEATS\n";
+    return 2;
+  }
+  std::ifstream f(argv[1]);
+  if (!f) {
+    std::cerr << "cannot read " << argv[1] << "\n";
+    return 2;
+  }
+  std::stringstream text;
+  text << f.rdbuf();
+  try {
+    const snnctrl::Scenario s = snnctrl::scenario_from_text(text.str());
+    const std::string method = argv[2];
+    const std::uint64_t seed = std::stoull(argv[3]);
+    const int repeats = std::max(1, std::atoi(argv[4]));
+    std::vector<double> wall, core;
+    std::size_t spikes = 0;
+    for (int i = 0; i < repeats; ++i) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto r = snnctrl::simulate(s, method, seed);
+      wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      core.push_back(r.wall_seconds);
+      spikes = r.spike_steps.size();
+    }
+    auto list = [](const std::vector<double>& v) {
+      std::ostringstream o;
+      o.precision(9);
+      for (std::size_t i = 0; i < v.size(); ++i) o << (i ? ", " : "") << v[i];
+      return o.str();
+    };
+    std::cout << "{\"steps\": " << s.steps << ", \"N\": " << s.network.N << ", \"spikes\": " << spikes
+              << ", \"wall\": [" << list(wall) << "], \"core_wall\": [" << list(core) << "]}\n";
+  } catch (const std::exception& e) {
+    std::cerr << "bench_core: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
