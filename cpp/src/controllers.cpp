@@ -110,7 +110,7 @@ class SpikingController final : public Controller {
 
   Vec control(const Vec&) const override {
     if (!full_) return u_ext_;
-    const Vec y = network_.decoded();
+    const Vec& y = network_.decoded();
     return -Kc_S_ * (y.head(n_) - y.tail(n_));
   }
 
@@ -135,6 +135,7 @@ class SpikingController final : public Controller {
     const auto st = network_.save();
     w.put(st.V);
     w.put(st.r);
+    w.put(st.y);
     w.put(st.spikes);
     w.put(st.active);
     w.put(st.rng);
@@ -146,6 +147,7 @@ class SpikingController final : public Controller {
     SpikeCodingNetwork::State st;
     r.get(st.V);
     r.get(st.r);
+    r.get(st.y);
     r.get(st.spikes);
     r.get(st.active);
     r.get(st.rng);
@@ -203,29 +205,34 @@ class SpikingController final : public Controller {
   }
 
   // Voltage drive for the step (network coordinates); see docs/theory.md section 6.
-  Drive drive(const Mat& K, const Vec& z, const Vec& u, const Vec& x_ref_dot) const {
+  // L depends on the step only through K, so it is rebuilt only when K changes.
+  const Drive& drive(const Mat& K, const Vec& z, const Vec& u, const Vec& x_ref_dot) {
     const Vec inv = scale_.cwiseInverse();
-    const Mat Kxi = inv.asDiagonal() * K;
     const double lam = cfg_.lam;
     const bool leaky = cfg_.leak == VoltageLeak::Leaky;
     const long m = full_ ? 2 * n_ : n_;
-    Drive d{Vec::Zero(m), Mat::Zero(m, m)};
-    // Target derivative X' = c + L y (pure), then the leak form's lambda terms.
-    d.L.topLeftCorner(n_, n_) = A_ - Kxi * C_ + lam * Mat::Identity(n_, n_);
-    d.c.head(n_) = Kxi * z;
-    if (full_) {
-      const Mat BK = B_ * Kc_S_;
-      d.L.topLeftCorner(n_, n_) -= BK;
-      d.L.topRightCorner(n_, n_) = BK;
-      d.c.tail(n_) = inv.asDiagonal() * x_ref_dot;
-      if (leaky)
-        d.c.tail(n_) += lam * (inv.asDiagonal() * x_ref_);
-      else
-        d.L.bottomRightCorner(n_, n_) = lam * Mat::Identity(n_, n_);
-    } else {
-      d.c.head(n_) += B_ * u;
+    if (drive_.L.rows() != m || K.rows() != drive_gain_.rows() || K != drive_gain_) {
+      Kxi_ = inv.asDiagonal() * K;
+      drive_.L = Mat::Zero(m, m);
+      drive_.c = Vec::Zero(m);
+      // Target derivative X' = c + L y (pure), then the leak form's lambda terms.
+      drive_.L.topLeftCorner(n_, n_) = A_ - Kxi_ * C_ + lam * Mat::Identity(n_, n_);
+      if (full_) {
+        const Mat BK = B_ * Kc_S_;
+        drive_.L.topLeftCorner(n_, n_) -= BK;
+        drive_.L.topRightCorner(n_, n_) = BK;
+        if (!leaky) drive_.L.bottomRightCorner(n_, n_) = lam * Mat::Identity(n_, n_);
+      }
+      drive_gain_ = K;
     }
-    return d;
+    drive_.c.head(n_).noalias() = Kxi_ * z;
+    if (full_) {
+      drive_.c.tail(n_) = inv.cwiseProduct(x_ref_dot);
+      if (leaky) drive_.c.tail(n_) += lam * inv.cwiseProduct(x_ref_);
+    } else {
+      drive_.c.head(n_).noalias() += B_ * u;
+    }
+    return drive_;
   }
 
   bool full_;
@@ -237,6 +244,8 @@ class SpikingController final : public Controller {
   SpikeCodingNetwork network_;
   std::vector<std::pair<long, std::vector<int>>> schedule_;
   Vec u_ext_;
+  Drive drive_;            // cached: L is rebuilt only when the gain changes
+  Mat drive_gain_, Kxi_;
 };
 
 }  // namespace

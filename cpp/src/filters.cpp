@@ -16,14 +16,16 @@ Mat pinv(const Mat& M) { return M.completeOrthogonalDecomposition().pseudoInvers
 bool same(const Mat& a, const Mat& b) { return a.rows() == b.rows() && a.cols() == b.cols() && a == b; }
 }  // namespace
 
+Mat sliding_gain(const Mat& Cpinv, const Vec& ratio, bool first_only) {
+  return Cpinv * saturate(ratio, first_only).asDiagonal();
+}
+
 Mat msif_gain(const Mat& C, const Mat& P, const Mat& R, double delta, bool first_only) {
-  const Mat Pzz = C * P * C.transpose() + R;
-  const Vec s = saturate(Pzz.diagonal() / delta, first_only);
-  return pinv(C) * s.asDiagonal();
+  return sliding_gain(pinv(C), (C * P * C.transpose() + R).diagonal() / delta, first_only);
 }
 
 Mat sif_gain(const Mat& C, const Vec& innovation, double delta) {
-  return pinv(C) * saturate(innovation.cwiseAbs() / delta).asDiagonal();
+  return sliding_gain(pinv(C), innovation.cwiseAbs() / delta);
 }
 
 RiccatiFlow::RiccatiFlow(const Mat& A, const Mat& Q, const Mat& S, double h) {
@@ -59,6 +61,8 @@ Estimator::Estimator(FilterKind kind, const LinearModel& m, const Scenario& s)
   Rc_ = cfg_.measurement_density == MeasurementDensity::RTimesDt ? Mat(R_ * dt_) : R_;
   Rc_inv_ = Rc_.inverse();
   S_ = C_.transpose() * Rc_inv_ * C_;
+  Cpinv_ = pinv(C_);
+  LR_ = psd_factor(R_);
   if (cfg_.time == FilterTime::Continuous) {
     if (cfg_.integrator == FilterIntegrator::Exact) kalman_flow_ = RiccatiFlow(A_, Q_, S_, dt_);
   } else {
@@ -81,9 +85,10 @@ Mat Estimator::gain(const Vec& innovation) const {
     case FilterKind::Kalman:
       return P_ * C_.transpose() * Rc_inv_;
     case FilterKind::MSIF:
-      return msif_gain(C_, P_, R_, cfg_.delta, cfg_.sat_first_channel_only);
+      return sliding_gain(Cpinv_, (C_ * P_ * C_.transpose() + R_).diagonal() / cfg_.delta,
+                          cfg_.sat_first_channel_only);
     case FilterKind::SIF:
-      return sif_gain(C_, innovation, cfg_.delta);
+      return sliding_gain(Cpinv_, innovation.cwiseAbs() / cfg_.delta);
   }
   return {};
 }
@@ -118,7 +123,7 @@ void Estimator::step(const Vec& u, const Vec& z, Rng* prediction_noise) {
   }
   Vec zhat = C_ * x_;
   if (cfg_.noisy_prediction && prediction_noise != nullptr) {
-    zhat += psd_factor(R_) * prediction_noise->normal_vector(C_.rows());
+    zhat += LR_ * prediction_noise->normal_vector(C_.rows());
   }
   const Vec innovation = z - zhat;
   K_ = gain(innovation);
@@ -165,10 +170,10 @@ void Estimator::step_discrete(const Vec& u, const Vec& z) {
       K_ = Szz.llt().solve(C_ * Pp).transpose();
       break;
     case FilterKind::MSIF:
-      K_ = pinv(C_) * saturate(Szz.diagonal() / cfg_.delta, cfg_.sat_first_channel_only).asDiagonal();
+      K_ = sliding_gain(Cpinv_, Szz.diagonal() / cfg_.delta, cfg_.sat_first_channel_only);
       break;
     case FilterKind::SIF:
-      K_ = sif_gain(C_, innovation, cfg_.delta);
+      K_ = sliding_gain(Cpinv_, innovation.cwiseAbs() / cfg_.delta);
       break;
   }
   x_ = xp + K_ * innovation;

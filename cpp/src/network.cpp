@@ -39,9 +39,16 @@ SpikeCodingNetwork::SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thre
   n_active_ = static_cast<int>(N);
   cap_ = cfg_.max_spikes_per_step > 0 ? cfg_.max_spikes_per_step : static_cast<int>(N);
   if (cfg_.dense_reference) dense_GtG_ = G_.transpose() * G_;
+  Gt_ = G_.transpose();
+  y_.resize(G_.rows());
+  w_.resize(G_.rows());
+  buffer_.resize(N);
 }
 
-void SpikeCodingNetwork::set_rates(const Vec& r) { r_ = r; }
+void SpikeCodingNetwork::set_rates(const Vec& r) {
+  r_ = r;
+  y_.noalias() = G_ * r_;
+}
 
 void SpikeCodingNetwork::silence(const std::vector<int>& neurons) {
   for (int i : neurons) {
@@ -50,20 +57,31 @@ void SpikeCodingNetwork::silence(const std::vector<int>& neurons) {
   }
 }
 
-Vec SpikeCodingNetwork::project(const Vec& y) const { return G_.transpose() * y; }
-
-// G^T (phi c + psi L y0) + psi kappa r0: the whole deterministic drive of one step.
-Vec SpikeCodingNetwork::drive_terms(const Drive& d, double phi, double psi) const {
-  const Vec y0 = G_ * r_;
+void SpikeCodingNetwork::add_drive(const Drive& d, double phi, double psi, Vec& out) {
   if (cfg_.dense_reference) {
     const Mat W = G_.transpose() * d.L * G_;  // slow weights, formed densely
-    Vec out = phi * (G_.transpose() * d.c) + psi * (W * r_);
-    if (kappa_ != 0.0) out += psi * kappa_ * r_;
-    return out;
+    out.noalias() += phi * (G_.transpose() * d.c);
+    out.noalias() += psi * (W * r_);
+  } else {
+    w_.noalias() = phi * d.c;
+    w_.noalias() += psi * (d.L * y_);
+    out.noalias() += Gt_ * w_;
   }
-  Vec out = project(phi * d.c + psi * (d.L * y0));
-  if (kappa_ != 0.0) out += psi * kappa_ * r_;
-  return out;
+  if (kappa_ != 0.0) out += (psi * kappa_) * r_;
+}
+
+int SpikeCodingNetwork::most_excited() const {
+  int best = -1;
+  double best_margin = 0.0;
+  const long N = V_.size();
+  for (long i = 0; i < N; ++i) {
+    const double m = V_(i) - T_(i);
+    if (m > best_margin && active_[i]) {
+      best_margin = m;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
 }
 
 void SpikeCodingNetwork::step(const Drive& d, long step_index) {
@@ -75,10 +93,11 @@ void SpikeCodingNetwork::step(const Drive& d, long step_index) {
 
 void SpikeCodingNetwork::fire(int i) {
   r_(i) += 1.0;
+  y_ += G_.col(i);
   if (cfg_.dense_reference) {
     V_ -= dense_GtG_.col(i);
   } else {
-    V_.noalias() -= G_.transpose() * G_.col(i);
+    V_.noalias() -= Gt_ * G_.col(i);
   }
   V_(i) -= reset_self_;
 }
@@ -88,23 +107,17 @@ void SpikeCodingNetwork::step_impulse(const Drive& d, long step_index) {
   const double ea = std::exp(-a_ * h), el = std::exp(-lam * h);
   const double phi = a_ > 0 ? (1.0 - ea) / a_ : h;
   const double psi = std::abs(a_ - lam) > 1e-14 ? (el - ea) / (a_ - lam) : h * el;
-  const Vec drive = drive_terms(d, phi, psi);
-  V_ = ea * V_ + drive;
-  if (cfg_.voltage_noise > 0) V_ += (cfg_.voltage_noise * std::sqrt(h)) * rng_.normal_vector(V_.size());
+  V_ *= ea;
+  add_drive(d, phi, psi, V_);
+  if (cfg_.voltage_noise > 0) {
+    rng_.fill_normal(buffer_.data(), buffer_.size());
+    V_ += (cfg_.voltage_noise * std::sqrt(h)) * buffer_;
+  }
   r_ *= el;
+  y_ *= el;
   spikes_.clear();
-  const long N = V_.size();
   for (int count = 0;; ++count) {
-    int best = -1;
-    double best_margin = 0.0;
-    for (long i = 0; i < N; ++i) {
-      if (!active_[i]) continue;
-      const double m = V_(i) - T_(i);
-      if (m > best_margin) {
-        best_margin = m;
-        best = static_cast<int>(i);
-      }
-    }
+    const int best = most_excited();
     if (best < 0) break;
     if (count >= cap_)
       throw SimulationDiverged("network", step_index, -1,
@@ -122,15 +135,19 @@ void SpikeCodingNetwork::step_paper_code(const Drive& d) {
   const long N = V_.size();
   Vec s = Vec::Zero(N);
   for (int i : spikes_) s(i) = 1.0;
-  Vec drive = drive_terms(d, 1.0, 1.0);
+  Vec drive = Vec::Zero(N);
+  add_drive(d, 1.0, 1.0, drive);
   if (!spikes_.empty()) {
-    drive -= cfg_.dense_reference ? Vec(dense_GtG_ * s) : project(G_ * s);
+    drive -= cfg_.dense_reference ? Vec(dense_GtG_ * s) : Vec(G_.transpose() * (G_ * s));
     drive -= reset_self_ * s;
   }
   const double sigma = cfg_.voltage_noise;
   auto f = [&](const Vec& v) -> Vec {
     Vec out = -lam * v + drive;
-    if (sigma > 0) out += sigma * rng_.normal_vector(N);
+    if (sigma > 0) {
+      rng_.fill_normal(buffer_.data(), N);
+      out += sigma * buffer_;
+    }
     return out;
   };
   const Vec k1 = h * f(V_);
@@ -151,11 +168,13 @@ void SpikeCodingNetwork::step_paper_code(const Drive& d) {
   const Vec q3 = h * g(r_ + 0.5 * q2);
   const Vec q4 = h * g(r_ + q3);
   r_ += (q1 + 2 * q2 + 2 * q3 + q4) / 6.0;
+  y_.noalias() = G_ * r_;
 }
 
 void SpikeCodingNetwork::restore(const State& s) {
   V_ = s.V;
   r_ = s.r;
+  y_ = s.y;
   spikes_ = s.spikes;
   active_ = s.active;
   n_active_ = 0;

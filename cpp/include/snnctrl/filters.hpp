@@ -12,6 +12,8 @@ enum class FilterKind { Kalman, SIF, MSIF };
 // sat(v) clipped to [-1, 1]; with first_only, only v(0) is clipped (published-code bug).
 Vec saturate(const Vec& v, bool first_only = false);
 
+// The sliding-innovation gain shape C^+ diag(sat(ratio)).
+Mat sliding_gain(const Mat& Cpinv, const Vec& ratio, bool first_only = false);
 // MSIF gain C^+ diag(sat(diag(C P C^T + R) / delta)).
 Mat msif_gain(const Mat& C, const Mat& P, const Mat& R, double delta, bool first_only = false);
 // SIF gain C^+ diag(sat(|innovation| / delta)).
@@ -59,6 +61,7 @@ class Estimator {
 
   FilterKind kind_;
   Mat A_, B_, C_, Q_, R_, Rc_, Rc_inv_, S_;  // S_ = C^T Rc^-1 C
+  Mat Cpinv_, LR_;                             // C^+ and a factor of R, computed once
   double dt_;
   EstimatorConfig cfg_;
   Vec x_;

@@ -39,7 +39,8 @@ class SpikeCodingNetwork {
   void step(const Drive& drive, long step_index);
   void silence(const std::vector<int>& neurons);
 
-  Vec decoded() const { return G_ * r_; }
+  // y = G r, kept up to date incrementally (decay and spike columns), O(m).
+  const Vec& decoded() const { return y_; }
   const Vec& r() const { return r_; }
   const Vec& V() const { return V_; }
   const Mat& G() const { return G_; }
@@ -49,23 +50,25 @@ class SpikeCodingNetwork {
   int size() const { return static_cast<int>(r_.size()); }
 
   struct State {
-    Vec V, r;
+    Vec V, r, y;
     std::vector<int> spikes;
     std::vector<char> active;
     std::array<std::uint64_t, 4> rng;
   };
-  State save() const { return {V_, r_, spikes_, active_, rng_.state()}; }
+  State save() const { return {V_, r_, y_, spikes_, active_, rng_.state()}; }
   void restore(const State& s);
 
  private:
   void step_impulse(const Drive& d, long step_index);
   void step_paper_code(const Drive& d);
-  Vec project(const Vec& y) const;  // G^T y (or the dense matrix product)
-  Vec drive_terms(const Drive& d, double phi, double psi) const;
+  // Adds G^T (phi c + psi L y0) + psi kappa r0, the whole deterministic drive of a step.
+  void add_drive(const Drive& d, double phi, double psi, Vec& out);
+  int most_excited() const;  // active neuron furthest above threshold, or -1
   void fire(int i);
 
   NetworkConfig cfg_;
   Mat G_;
+  Mat Gt_;  // G^T stored column-major: G^T w is then N-long axpys (vectorises well)
   Vec T_;
   double dt_, a_, kappa_, reset_self_;
   Vec V_, r_;
@@ -74,7 +77,9 @@ class SpikeCodingNetwork {
   int n_active_;
   int cap_;
   Rng rng_;
-  Mat dense_GtG_;  // dense reference only
+  Vec y_;               // decoded state G r
+  Vec w_, buffer_;      // scratch, allocated once
+  Mat dense_GtG_;       // dense reference only
 };
 
 }  // namespace snnctrl

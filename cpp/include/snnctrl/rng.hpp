@@ -19,15 +19,20 @@ enum class Stream : std::uint64_t {
   PredictionNoise = 7,
 };
 
-// xoshiro256** seeded through SplitMix64 from (seed, stream); normals by Box-Muller
-// (one normal per two uniforms, no cached state, so the state is just four words).
+// xoshiro256** seeded through SplitMix64 from (seed, stream). normal() is Box-Muller
+// (one normal per two uniforms, no cached state, so the state is just four words);
+// vectors are filled by the ziggurat method (Marsaglia and Tsang 2000, 128 layers
+// with Doornik's constants): one 64-bit draw per normal in ~99 % of cases, the hot
+// path of the network's voltage noise.
 class Rng {
  public:
   Rng(std::uint64_t seed, Stream stream);
   std::uint64_t next_u64();
   double uniform();   // in (0, 1)
   double normal();
+  double normal_ziggurat();
   Vec normal_vector(long n);
+  void fill_normal(double* out, long n);
   Mat normal_matrix(long rows, long cols);
   std::array<std::uint64_t, 4> state() const { return s_; }
   void set_state(const std::array<std::uint64_t, 4>& s) { s_ = s; }
