@@ -105,6 +105,7 @@ class SpikingController final : public Controller {
     if (s.estimator.time != FilterTime::Continuous)
       throw InvalidArgument("estimator.time", "spiking methods implement the continuous-time filter");
     build_silencing_schedule(s, seed);
+    exact_weights_ = s.estimator.integrator == FilterIntegrator::Exact;
     u_ext_ = -Kc_ * (estimate() - x_ref_);
   }
 
@@ -212,17 +213,31 @@ class SpikingController final : public Controller {
     const bool leaky = cfg_.leak == VoltageLeak::Leaky;
     const long m = full_ ? 2 * n_ : n_;
     if (drive_.L.rows() != m || K.rows() != drive_gain_.rows() || K != drive_gain_) {
+      // Slow weights. Exact presets: the exactly discretised filter, written as a rate
+      // (F = (Phi_x - I)/h, B = Phi_u/h, K = Phi_z/h), so that the spike-free limit is
+      // the exact filter; they tend to the paper's A - K C, B, K as h -> 0.
+      // Paper-code: the paper's continuous-time matrices.
+      Mat F = A_ - inv.asDiagonal() * K * C_, Bn = B_;
       Kxi_ = inv.asDiagonal() * K;
+      if (exact_weights_) {
+        const Mat S = scale_.asDiagonal();
+        const Mat Sinv = inv.asDiagonal();
+        const FilterPropagator p = exact_filter_propagator(model_hat_.A, model_hat_.B, model_hat_.C, K, dt_);
+        F = Sinv * (p.Phi_x - Mat::Identity(n_, n_)) * S / dt_;
+        Bn = Sinv * p.Phi_u / dt_;
+        Kxi_ = Sinv * p.Phi_z / dt_;
+      }
       drive_.L = Mat::Zero(m, m);
       drive_.c = Vec::Zero(m);
       // Target derivative X' = c + L y (pure), then the leak form's lambda terms.
-      drive_.L.topLeftCorner(n_, n_) = A_ - Kxi_ * C_ + lam * Mat::Identity(n_, n_);
+      drive_.L.topLeftCorner(n_, n_) = F + lam * Mat::Identity(n_, n_);
       if (full_) {
-        const Mat BK = B_ * Kc_S_;
+        const Mat BK = Bn * Kc_S_;
         drive_.L.topLeftCorner(n_, n_) -= BK;
         drive_.L.topRightCorner(n_, n_) = BK;
         if (!leaky) drive_.L.bottomRightCorner(n_, n_) = lam * Mat::Identity(n_, n_);
       }
+      B_eff_ = Bn;
       drive_gain_ = K;
     }
     drive_.c.head(n_).noalias() = Kxi_ * z;
@@ -230,7 +245,7 @@ class SpikingController final : public Controller {
       drive_.c.tail(n_) = inv.cwiseProduct(x_ref_dot);
       if (leaky) drive_.c.tail(n_) += lam * inv.cwiseProduct(x_ref_);
     } else {
-      drive_.c.head(n_).noalias() += B_ * u;
+      drive_.c.head(n_).noalias() += B_eff_ * u;
     }
     return drive_;
   }
@@ -245,7 +260,8 @@ class SpikingController final : public Controller {
   std::vector<std::pair<long, std::vector<int>>> schedule_;
   Vec u_ext_;
   Drive drive_;            // cached: L is rebuilt only when the gain changes
-  Mat drive_gain_, Kxi_;
+  Mat drive_gain_, Kxi_, B_eff_;
+  bool exact_weights_ = true;
 };
 
 }  // namespace

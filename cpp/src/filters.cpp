@@ -47,6 +47,16 @@ Mat RiccatiFlow::apply(const Mat& P) const {
   return 0.5 * (Pn + Pn.transpose());
 }
 
+FilterPropagator exact_filter_propagator(const Mat& A, const Mat& B, const Mat& C, const Mat& K, double h) {
+  const long n = A.rows(), m = B.cols(), p = C.rows();
+  Mat M = Mat::Zero(n + m + p, n + m + p);
+  M.topLeftCorner(n, n) = (A - K * C) * h;
+  M.block(0, n, n, m) = B * h;
+  M.block(0, n + m, n, p) = K * h;
+  const Mat E = expm(M);
+  return {E.topLeftCorner(n, n), E.block(0, n, n, m), E.block(0, n + m, n, p)};
+}
+
 Mat riccati_rk4(const Mat& A, const Mat& Q, const Mat& S, const Mat& P, double h) {
   auto f = [&](const Mat& p) -> Mat { return A * p + p * A.transpose() + Q - p * S * p; };
   const Mat k1 = h * f(P);
@@ -132,7 +142,6 @@ void Estimator::step(const Vec& u, const Vec& z, Rng* prediction_noise) {
 }
 
 void Estimator::step_continuous(const Vec& u, const Vec& innovation, const Vec& z) {
-  const long n = A_.rows(), m = B_.cols(), p = C_.rows();
   if (cfg_.integrator == FilterIntegrator::PaperCodeRk4) {
     // Published code: xhat' = A xhat + B u + K * innovation, innovation frozen.
     const Vec drive = B_ * u + K_ * innovation;
@@ -146,17 +155,10 @@ void Estimator::step_continuous(const Vec& u, const Vec& innovation, const Vec& 
   }
   // Exact: xhat' = (A - K C) xhat + B u + K z with u and z held.
   if (!same(K_, state_gain_)) {
-    Mat M = Mat::Zero(n + m + p, n + m + p);
-    M.topLeftCorner(n, n) = (A_ - K_ * C_) * dt_;
-    M.block(0, n, n, m) = B_ * dt_;
-    M.block(0, n + m, n, p) = K_ * dt_;
-    const Mat E = expm(M);
-    Phi_x_ = E.topLeftCorner(n, n);
-    Phi_u_ = E.block(0, n, n, m);
-    Phi_z_ = E.block(0, n + m, n, p);
+    propagator_ = exact_filter_propagator(A_, B_, C_, K_, dt_);
     state_gain_ = K_;
   }
-  x_ = Phi_x_ * x_ + Phi_u_ * u + Phi_z_ * z;
+  x_ = propagator_.Phi_x * x_ + propagator_.Phi_u * u + propagator_.Phi_z * z;
 }
 
 void Estimator::step_discrete(const Vec& u, const Vec& z) {

@@ -31,6 +31,13 @@ class RiccatiFlow {
   Mat F11_, F12_, F21_, F22_;
 };
 
+// Exact one-step map of xhat' = (A - K C) xhat + B u + K z with u, z held over h:
+// xhat+ = Phi_x xhat + Phi_u u + Phi_z z.
+struct FilterPropagator {
+  Mat Phi_x, Phi_u, Phi_z;
+};
+FilterPropagator exact_filter_propagator(const Mat& A, const Mat& B, const Mat& C, const Mat& K, double h);
+
 // One RK4 step of the same Riccati ODE (the published code's integrator).
 Mat riccati_rk4(const Mat& A, const Mat& Q, const Mat& S, const Mat& P, double h);
 
@@ -71,7 +78,7 @@ class Estimator {
   Mat flow_gain_;  // gain the cached MSIF covariance flow was built for
   RiccatiFlow msif_flow_;
   Mat state_gain_;  // gain the cached state propagator was built for
-  Mat Phi_x_, Phi_u_, Phi_z_;
+  FilterPropagator propagator_;
   Mat Ad_, Bd_, Qd_;
 };
 
