@@ -1,0 +1,61 @@
+# The FMI co-simulation libraries: one controller and one plant binary serve every
+# scenario (the scenario, method and GUID live in the FMU's resources/, written by
+# `snnctrl export-fmu`). Built from the same static core as the Python module.
+#
+#   fmu_binaries/fmi2/snnctrl_controller.so   FMI 2.0 (exports fmi2* only)
+#   fmu_binaries/fmi2/snnctrl_plant.so
+#   fmu_binaries/fmi3/snnctrl_controller.so   FMI 3.0 (exports fmi3* only)
+#   fmu_binaries/fmi3/snnctrl_plant.so
+#
+# The FMI headers are vendored in third_party/fmi (BSD-2, copied from FMPy's c-code).
+
+set(SNNCTRL_FMI_HEADERS "${CMAKE_CURRENT_SOURCE_DIR}/third_party/fmi" CACHE PATH
+    "Folder with fmi2Functions.h and fmi3Functions.h (default: the vendored copies)")
+set(SNNCTRL_FMU_BINARY_DIR "${CMAKE_BINARY_DIR}/fmu_binaries")
+
+# The model adapter and the FMI-neutral part of the glue, hidden symbols, PIC.
+add_library(snnctrl_fmu_adapter STATIC
+  src/model.cpp src/resources.cpp src/controller_model.cpp src/plant_model.cpp src/glue_common.cpp)
+target_include_directories(snnctrl_fmu_adapter PUBLIC src)
+target_link_libraries(snnctrl_fmu_adapter PUBLIC snnctrl_core)
+target_compile_options(snnctrl_fmu_adapter PRIVATE -Wall -Wextra)
+set_target_properties(snnctrl_fmu_adapter PROPERTIES
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON POSITION_INDEPENDENT_CODE ON)
+
+set(SNNCTRL_FMU_TARGETS)
+foreach(fmi 2 3)
+  foreach(kind controller plant)
+    set(target snnctrl_fmi${fmi}_${kind})
+    add_library(${target} SHARED src/fmi${fmi}_glue.cpp)
+    target_include_directories(${target} PRIVATE "${SNNCTRL_FMI_HEADERS}")
+    target_compile_definitions(${target} PRIVATE SNNCTRL_FMU_KIND="${kind}")
+    target_compile_options(${target} PRIVATE -Wall -Wextra)
+    target_link_libraries(${target} PRIVATE snnctrl_fmu_adapter)
+    # Nothing beyond the C runtime: static libstdc++/libgcc, every symbol but the
+    # FMI functions local (the version script also hides the static C++ runtime).
+    target_link_options(${target} PRIVATE
+      -static-libstdc++ -static-libgcc
+      "-Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/fmi${fmi}.map"
+      -Wl,--no-undefined -Wl,--exclude-libs,ALL)
+    set_target_properties(${target} PROPERTIES
+      PREFIX "" OUTPUT_NAME snnctrl_${kind}
+      LIBRARY_OUTPUT_DIRECTORY "${SNNCTRL_FMU_BINARY_DIR}/fmi${fmi}"
+      CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+      LINK_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/fmi${fmi}.map")
+    list(APPEND SNNCTRL_FMU_TARGETS ${target})
+    if(SKBUILD)
+      # The wheel carries the binaries; `snnctrl export-fmu` copies them into the .fmu.
+      install(TARGETS ${target} LIBRARY DESTINATION snnctrl/fmu_binaries/fmi${fmi})
+    endif()
+  endforeach()
+endforeach()
+
+# The headers' BSD-2 notice travels with the binaries (and into every exported FMU).
+configure_file(third_party/fmi/LICENSE.txt "${SNNCTRL_FMU_BINARY_DIR}/LICENSE-fmi-headers.txt" COPYONLY)
+if(SKBUILD)
+  install(FILES third_party/fmi/LICENSE.txt DESTINATION snnctrl/fmu_binaries RENAME LICENSE-fmi-headers.txt)
+endif()
+
+if(SNNCTRL_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

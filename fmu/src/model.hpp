@@ -1,0 +1,88 @@
+// The model adapter: the FMU's view of the snnctrl core, with no FMI in it. The FMI
+// glue (fmi2_glue.cpp, fmi3_glue.cpp) owns the state machine and the C API and calls
+// only this interface; the adapter never calls an fmi2*/fmi3* function.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "snnctrl/state_buffer.hpp"
+#include "resources.hpp"
+
+namespace snnctrl::fmu {
+
+enum class VarType { Float64, Int32, UInt64 };  // FMI 2: Real, Integer, Integer (>= 0)
+enum class Causality { Parameter, CalculatedParameter, Input, Output };
+
+struct Variable {
+  std::string name;     // FMI 3 name; FMI 2 names vector elements name[1..n]
+  unsigned vr = 0;      // see value_references.hpp
+  VarType type = VarType::Float64;
+  Causality causality = Causality::Output;
+  long rows = 1, cols = 1;
+  int ndims = 0;        // 0 scalar, 1 vector, 2 matrix (FMI 3 only)
+  int id = 0;           // the model's handle
+  bool fmi3_only = false;  // matrices, x0/xhat0 and the gain: FMI 3 array variables only
+  std::size_t size() const { return static_cast<std::size_t>(rows * cols); }
+};
+
+// What the adapter reports about a bad value or a failed step. The glue turns it, and
+// anything else the core throws (snnctrl::InvalidArgument, SimulationDiverged,
+// std::bad_alloc, ...), into fmi2Error/fmi3Error and a log message.
+class ModelError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Model {
+ public:
+  virtual ~Model() = default;
+
+  const std::vector<Variable>& variables() const { return vars_; }
+  // Length of one internal step; a communication step must be a multiple of it.
+  virtual double dt() const = 0;
+  // Number of internal steps taken since initialisation (the FMU's time is start + k dt).
+  virtual long step_index() const = 0;
+
+  // Element i of a variable (column-major for matrices). Setters validate the value
+  // (finite, in range) and throw ModelError naming the variable.
+  virtual double get_float(const Variable& v, std::size_t i) = 0;
+  virtual void set_float(const Variable& v, std::size_t i, double value) = 0;
+  virtual std::int64_t get_int(const Variable& v, std::size_t i) = 0;
+  virtual void set_int(const Variable& v, std::size_t i, std::int64_t value) = 0;
+  virtual std::uint64_t get_uint(const Variable& v, std::size_t i) = 0;
+  virtual void set_uint(const Variable& v, std::size_t i, std::uint64_t value) = 0;
+
+  // Builds the core objects from the parameters and the current inputs (called by
+  // exitInitializationMode, or earlier when an output is read in initialisation mode).
+  virtual void build() = 0;
+  // Drops them again (a parameter or an input changed before initialisation ended).
+  virtual void unbuild() = 0;
+  virtual bool built() const = 0;
+  // `substeps` internal steps with the inputs held (requires built()).
+  virtual void step(long substeps) = 0;
+  // Everything: parameters, inputs, and the core objects' dynamic state.
+  virtual void save(ByteWriter& w) const = 0;
+  virtual void load(ByteReader& r) = 0;
+  // Parameters and inputs back to their start values, core objects dropped.
+  virtual void reset() = 0;
+
+ protected:
+  std::vector<Variable> vars_;
+};
+
+// "z[2]" (1-based, as in FMI 2 names) or "A[1,2]" for error messages.
+std::string element_name(const Variable& v, std::size_t i);
+
+// The adapter of the kind named in resources/fmu.txt ("controller" or "plant");
+// throws ModelError or snnctrl::InvalidArgument on bad resources.
+std::unique_ptr<Model> make_controller_model(const Resources& res);
+std::unique_ptr<Model> make_plant_model(const Resources& res);
+
+// Byte-blob helpers for the state buffers.
+void put_blob(ByteWriter& w, const std::string& bytes);
+std::string get_blob(ByteReader& r);
+
+}  // namespace snnctrl::fmu

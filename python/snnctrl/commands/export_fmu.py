@@ -1,0 +1,61 @@
+"""``snnctrl export-fmu``: write a scenario's controller (or plant) as an FMI co-simulation FMU."""
+
+import pathlib
+import sys
+
+from ..fmu_export import FMU_METHODS, export_fmu
+from ..presets import load_scenario
+
+
+def register(sub):
+    """Add the ``export-fmu`` sub-command.
+
+    Parameters
+    ----------
+    sub : argparse._SubParsersAction
+        The CLI's sub-parsers.
+    """
+    p = sub.add_parser(
+        "export-fmu", help="write the scenario's controller (or plant) as an FMI co-simulation FMU",
+        description="Write an FMI co-simulation FMU for the scenario: the controller of one method (inputs z and "
+                    "x_ref, outputs u and x_hat), or with --plant the true plant (input u, outputs z and x) with "
+                    "its process and sensor noise and faults. Stepped together (plant first, then controller) "
+                    "they reproduce 'snnctrl run' for the same seed. See docs/fmu.md.")
+    p.add_argument("scenario", metavar="SCENARIO_OR_TOML",
+                   help="a preset name (see 'snnctrl scenarios') or a path to a scenario TOML file")
+    p.add_argument("-o", "--output", metavar="FILE.fmu",
+                   help="output file (default: <scenario>-<method>.fmu or <scenario>-plant.fmu)")
+    p.add_argument("--method", default="snn-lqr-msif", choices=FMU_METHODS,
+                   help="controller method (default snn-lqr-msif)")
+    p.add_argument("--plant", action="store_true", help="export the plant instead of the controller")
+    p.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="FMI version (default 2)")
+    p.add_argument("--seed", type=int, default=0, help="start value of the FMU's seed parameter (default 0)")
+    p.set_defaults(func=run)
+
+
+def run(args):
+    """Execute ``snnctrl export-fmu``.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        Parsed arguments.
+
+    Returns
+    -------
+    int
+        Exit status.
+    """
+    scenario = load_scenario(args.scenario)
+    if args.output:
+        out = pathlib.Path(args.output)
+    else:
+        suffix = "plant" if args.plant else args.method.replace("+", "_")
+        out = pathlib.Path(f"{scenario.name}-{suffix}{'-fmi3' if args.fmi == 3 else ''}.fmu")
+    try:
+        path = export_fmu(scenario, out, method=args.method, plant=args.plant, fmi_version=args.fmi, seed=args.seed)
+    except FileNotFoundError as exc:
+        print(f"snnctrl: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {path}", file=sys.stderr)
+    return 0

@@ -1,0 +1,38 @@
+"""Fixtures of the FMU tests: FMUs exported once per session into a temporary folder.
+
+The tests use the exported ``.fmu`` files through fmpy only; ``snnctrl.simulate`` gives
+the in-process reference. Horizons are shortened to keep the suite fast.
+"""
+
+import pytest
+
+import snnctrl
+from snnctrl.fmu_export import export_fmu
+
+#: Shortened horizons (s) of the corrected presets and their paper-code twins.
+T_FINAL = {"workbench": 1.0, "rendezvous": 20.0, "workbench-paper-code": 1.0, "rendezvous-paper-code": 10.0}
+METHODS = ("lqg", "lqr-msif", "snn-lqr-msif", "snn-msif+lqr")
+
+
+def short_scenario(preset, overrides=None):
+    """A preset with a shortened horizon (and optional further overrides)."""
+    o = {"simulation.t_final": T_FINAL[preset], "simulation.t_avg": 0.0}
+    o.update(overrides or {})
+    return snnctrl.load_scenario(preset).with_overrides(o)
+
+
+@pytest.fixture(scope="session")
+def export(tmp_path_factory):
+    """``export(preset, method=None, plant=False, fmi=2, overrides=None, seed=0)`` -> path of a cached FMU."""
+    folder = tmp_path_factory.mktemp("fmus")
+    cache = {}
+
+    def get(preset, method="snn-lqr-msif", plant=False, fmi=2, overrides=None, seed=0):
+        key = repr((preset, None if plant else method, plant, fmi, sorted((overrides or {}).items()), seed))
+        if key not in cache:
+            name = f"fmu{len(cache)}-{preset}-{'plant' if plant else method.replace('+', '_')}-fmi{fmi}.fmu"
+            cache[key] = export_fmu(short_scenario(preset, overrides), folder / name, method=method, plant=plant,
+                                    fmi_version=fmi, seed=seed)
+        return cache[key]
+
+    return get
