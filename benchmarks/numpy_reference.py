@@ -11,8 +11,14 @@ of the ``rendezvous`` and ``workbench`` presets:
   integrated exactly over each step (Van Loan: ``P <- Phi P Phi^T + Qd_F``);
 * network (SNN-LQR-MSIF, Fig. 3): stacked decoder ``G = [D; Dbar]``,
   ``V' = -lambda V + G^T g(r) + Omega_f s + eta`` with
-  ``g = [(Ahat + lambda I - K C - B Kc) xhat + B Kc xD + K z ; xD' + lambda xD]``,
-  ``xhat = D r``, ``xD`` the reference, ``u = -Kc (D - Dbar) r``;
+  ``g = [(F + lambda I - Bf Kc) xhat + Bf Kc xD + Kf z ; xD' + lambda xD]``,
+  ``xhat = D r``, ``xD`` the reference, ``u = -Kc (D - Dbar) r``. The filter matrices
+  ``F, Bf, Kf`` are the paper's ``Ahat - K C, B, K`` (``slow_weights="continuous"``)
+  or, as the core uses them for the exact-integrator presets, the exactly discretised
+  filter written as a rate (``slow_weights="exact-filter"``, the default):
+  ``F = (Phi_x - I)/dt, Bf = Phi_u/dt, Kf = Phi_z/dt`` with ``xhat+ = Phi_x xhat +
+  Phi_u u + Phi_z z`` the exact step of ``xhat' = (Ahat - K C) xhat + B u + K z``, so
+  that the spike-free limit of the network is the exact filter;
   ``Omega_f = -(G^T G + mu lambda^2 I)``, thresholds
   ``T_i = (|G_i|^2 + nu lambda + mu lambda^2) / divisor``;
   between step boundaries ``r`` decays as ``exp(-lambda t)`` and the voltage ODE is
@@ -123,8 +129,19 @@ def noise_from_result(sc, result):
     return w, v
 
 
+def filter_propagator(Ahat, B, C, K, dt):
+    """``Phi_x, Phi_u, Phi_z`` of the exact step of ``xhat' = (Ahat - K C) xhat + B u + K z``."""
+    n, m, p = Ahat.shape[0], B.shape[1], C.shape[0]
+    M = np.zeros((n + m + p, n + m + p))
+    M[:n, :n] = Ahat - K @ C
+    M[:n, n:n + m] = B
+    M[:n, n + m:] = K
+    E = scipy.linalg.expm(M * dt)
+    return E[:n, :n], E[:n, n:n + m], E[:n, n + m:]
+
+
 def simulate(scenario, seed=0, weights="lowrank", process_noise=None, sensor_noise=None,
-             voltage_noise=True, rng=None):
+             voltage_noise=True, rng=None, slow_weights="exact-filter"):
     """Run the SNN-LQR-MSIF closed loop in numpy.
 
     Parameters
@@ -144,6 +161,8 @@ def simulate(scenario, seed=0, weights="lowrank", process_noise=None, sensor_noi
         Draw the network's voltage noise (when its density is not zero).
     rng : numpy.random.Generator, optional
         Source of numpy's own noise (default ``default_rng(seed)``).
+    slow_weights : {"exact-filter", "continuous"}
+        Filter matrices of the slow weights (see the module docstring).
 
     Returns
     -------
@@ -153,6 +172,8 @@ def simulate(scenario, seed=0, weights="lowrank", process_noise=None, sensor_noi
     """
     if weights not in ("lowrank", "dense"):
         raise ValueError(f"weights: 'lowrank' or 'dense', got {weights!r}")
+    if slow_weights not in ("exact-filter", "continuous"):
+        raise ValueError(f"slow_weights: 'exact-filter' or 'continuous', got {slow_weights!r}")
     t_start = time.perf_counter()
     sc = snnctrl.load_scenario(scenario)
     check_scenario(sc)
@@ -219,6 +240,7 @@ def simulate(scenario, seed=0, weights="lowrank", process_noise=None, sensor_noi
     zs = np.empty((steps + 1, nz))
     spike_steps, spike_neurons = [], []
     cov_K, cov_Phi, cov_Qd = None, None, None
+    filt_K = None
     x = x0.copy()
     z = C @ x + sensor_noise[0]
     t_loop = time.perf_counter()
@@ -239,17 +261,25 @@ def simulate(scenario, seed=0, weights="lowrank", process_noise=None, sensor_noi
         # MSIF gain from the current covariance
         Pzz = C @ P @ C.T + R
         K = C_pinv * np.clip(np.diag(Pzz) / delta, -1.0, 1.0)   # C^+ diag(sat(.))
+        # filter matrices of the slow weights (rebuilt when the gain changes)
+        if filt_K is None or not np.array_equal(K, filt_K):
+            if slow_weights == "continuous":
+                F, Bf, Kf = Ahat - K @ C, B, K
+            else:
+                Phi_x, Phi_u, Phi_z = filter_propagator(Ahat, B, C, K, dt)
+                F, Bf, Kf = (Phi_x - np.eye(nx)) / dt, Phi_u / dt, Phi_z / dt
+            L = np.zeros((m, m))
+            BK = Bf @ Kc
+            L[:nx, :nx] = F + lam * np.eye(nx) - BK
+            L[:nx, nx:] = BK
+            filt_K = K
         # drive in decoded coordinates: g = c + L y
-        L = np.zeros((m, m))
-        BK = B @ Kc
-        L[:nx, :nx] = Ahat + lam * np.eye(nx) - K @ C - BK
-        L[:nx, nx:] = BK
-        c = np.concatenate([K @ z, x_ref_dot + lam * x_ref])
+        c = np.concatenate([Kf @ z, x_ref_dot + lam * x_ref])
         if weights == "lowrank":
             V = decay * V + G.T @ (phi * c + psi * (L @ y))
         else:
-            if L_slow is None or not np.array_equal(L, L_slow):
-                W_slow, L_slow = G.T @ (L @ G), L   # all slow weights, N x N
+            if L_slow is not L:
+                W_slow, L_slow = G.T @ (L @ G), L   # all slow weights, N x N (new gain)
             V = decay * V + phi * (G.T @ c) + psi * (W_slow @ r)
         if sigma_v > 0:
             V += sigma_v * rng.standard_normal(N)

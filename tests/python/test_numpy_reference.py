@@ -75,3 +75,17 @@ def test_own_noise_and_unsupported_conventions():
         ref.simulate("rendezvous-paper-code", 0)
     with pytest.raises(ValueError, match="weights"):
         ref.simulate(sc, 0, weights="sparse")
+    with pytest.raises(ValueError, match="slow_weights"):
+        ref.simulate(sc, 0, slow_weights="euler")
+
+
+def test_comparison_tells_the_slow_weight_conventions_apart():
+    # The paper's continuous-time filter matrices in the slow weights (instead of the
+    # exactly discretised filter the core uses) change the run visibly: the agreement
+    # above is not a tolerance that anything would pass.
+    sc = snnctrl.load_scenario("rendezvous").with_overrides(
+        {"network.voltage_noise": 0.0, "simulation.t_final": 30.0, "simulation.t_avg": 0.0})
+    cpp = snnctrl.simulate(sc, "snn-lqr-msif", 0)
+    w, v = ref.noise_from_result(sc, cpp)
+    npy = ref.simulate(sc, 0, process_noise=w, sensor_noise=v, slow_weights="continuous")
+    assert np.max(np.abs(cpp.x - npy["x"])) > 1e-4
