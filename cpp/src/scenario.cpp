@@ -17,7 +17,11 @@ void Scenario::validate() const {
   require_shape(P0, nx, nx, "P0");
   require_symmetric_psd(P0, "P0");
   require_shape(Qc, nx, nx, "Qc");
+  require_symmetric_psd(Qc, "Qc");
   require_shape(Rc, nu, nu, "Rc");
+  require_symmetric_psd(Rc, "Rc");
+  Eigen::SelfAdjointEigenSolver<Mat> esrc(Rc);
+  if (esrc.eigenvalues().minCoeff() <= 0) throw InvalidArgument("Rc", "must be positive definite");
   require_shape(noise.Q, nx, nx, "Q");
   require_symmetric_psd(noise.Q, "Q");
   require_shape(noise.R, nz, nz, "R");

@@ -58,4 +58,6 @@ def load_scenario(name_or_path):
         return scenario
     if pathlib.Path(s).exists():
         return Scenario.from_toml(pathlib.Path(s))
+    if s.endswith(".toml"):
+        raise ScenarioError(f"scenario file not found: {s}")
     raise ScenarioError(f"{s!r} is neither a preset ({', '.join(PRESETS)}) nor an existing TOML file")

@@ -148,7 +148,10 @@ class Scenario:
         except OSError:
             is_file = False
         if is_file:
-            text, source = p.read_text(), str(p)
+            try:
+                text, source = p.read_text(encoding="utf-8"), str(p)
+            except (OSError, UnicodeDecodeError) as exc:
+                raise ScenarioError(f"{p}: cannot read the scenario file ({exc})") from None
         elif str(path_or_text).rstrip().endswith(".toml") and "\n" not in str(path_or_text):
             raise ScenarioError(f"scenario file not found: {path_or_text}")
         else:
