@@ -6,6 +6,13 @@ import numpy as np
 class SimulationResult:
     """Recorded arrays of one run of one method.
 
+    Parameters
+    ----------
+    raw : dict
+        The core's record of the run (arrays by name).
+    t_avg : float
+        Start of the averaging window for the averaged errors.
+
     Attributes
     ----------
     method : str
