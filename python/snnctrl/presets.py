@@ -7,7 +7,8 @@ from .errors import ScenarioError
 from .scenario import Scenario
 
 #: Preset names in the order ``snnctrl scenarios`` lists them.
-PRESETS = ("workbench", "rendezvous", "workbench-paper-code", "rendezvous-paper-code")
+PRESETS = ("workbench", "rendezvous", "workbench-paper-code", "rendezvous-paper-code", "workbench-scaled",
+           "rendezvous-scaled")
 
 
 def preset_names():

@@ -7,7 +7,7 @@ import snnctrl
 def test_methods_and_presets():
     assert snnctrl.methods()[:4] == ["lqg", "lqr-msif", "snn-lqr-msif", "snn-msif+lqr"]
     assert set(snnctrl.preset_names()) == {"workbench", "rendezvous", "workbench-paper-code",
-                                           "rendezvous-paper-code"}
+                                           "rendezvous-paper-code", "workbench-scaled", "rendezvous-scaled"}
 
 
 @pytest.mark.parametrize("method", ["lqg", "lqr-msif", "snn-lqr-msif", "snn-msif+lqr", "lqr-sif"])

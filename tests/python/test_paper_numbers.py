@@ -34,3 +34,15 @@ def test_corrected_workbench_lqg_and_snn_settle():
     for method in ("lqg", "snn-lqr-msif"):
         got = mean_avg("workbench", method, range(5))
         assert got[0] < 0.15, (method, got)
+
+
+def test_scaled_design_reaches_lqr_msif_accuracy_with_few_spikes():
+    """The improved network (per-state coordinates, leak compensated) on the rendezvous."""
+    seeds = range(6)
+    ref = mean_avg("rendezvous", "lqr-msif", seeds)
+    runs = [snnctrl.simulate("rendezvous-scaled", "snn-lqr-msif", seed=s) for s in seeds]
+    got = np.mean([r.avg_abs_state for r in runs], axis=0)
+    assert np.all(got[:3] / ref[:3] < 1.5), got[:3] / ref[:3]
+    assert np.mean([r.spike_fraction for r in runs]) < 0.012
+    plain = mean_avg("rendezvous", "snn-lqr-msif", seeds)
+    assert np.all(got[:3] < plain[:3] / 2)  # the paper's network is several times worse
