@@ -133,25 +133,15 @@ class SpikingController final : public Controller {
     Controller::save(w);
     save_estimator(w, gain_source_);
     w.put(u_ext_);
-    const auto st = network_.save();
-    w.put(st.V);
-    w.put(st.r);
-    w.put(st.y);
-    w.put(st.spikes);
-    w.put(st.active);
-    w.put(st.rng);
+    auto st = network_.save();
+    st.for_each_field([&](const auto& field) { w.put(field); });
   }
   void load(ByteReader& r) override {
     Controller::load(r);
     load_estimator(r, gain_source_);
     r.get(u_ext_);
     SpikeCodingNetwork::State st;
-    r.get(st.V);
-    r.get(st.r);
-    r.get(st.y);
-    r.get(st.spikes);
-    r.get(st.active);
-    r.get(st.rng);
+    st.for_each_field([&](auto& field) { r.get(field); });
     if (st.V.size() != network_.size() || st.r.size() != network_.size() ||
         static_cast<int>(st.active.size()) != network_.size())
       throw InvalidArgument("state", "network size does not match");

@@ -3,6 +3,18 @@
 import numpy as np
 
 
+def _float_array(value, name, what):
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: not a numeric {what} ({exc})") from None
+
+
+def _require_finite(arr, name):
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name}: contains NaN or Inf")
+
+
 def as_matrix(value, name, shape=None):
     """Convert ``value`` to a finite float matrix.
 
@@ -21,10 +33,7 @@ def as_matrix(value, name, shape=None):
     numpy.ndarray
         2-D float array.
     """
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: not a numeric matrix ({exc})") from None
+    arr = _float_array(value, name, "matrix")
     if arr.ndim == 0:
         if shape is None:
             raise ValueError(f"{name}: a scalar needs a known shape")
@@ -35,8 +44,7 @@ def as_matrix(value, name, shape=None):
         arr = np.diag(arr)
     elif arr.ndim != 2:
         raise ValueError(f"{name}: expected a matrix, got {arr.ndim} dimensions")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name}: contains NaN or Inf")
+    _require_finite(arr, name)
     if shape is not None and arr.shape != tuple(shape):
         raise ValueError(f"{name}: expected shape {tuple(shape)}, got {arr.shape}")
     return arr
@@ -59,15 +67,10 @@ def as_vector(value, name, size=None):
     numpy.ndarray
         1-D float array.
     """
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: not a numeric vector ({exc})") from None
-    arr = np.atleast_1d(arr)
+    arr = np.atleast_1d(_float_array(value, name, "vector"))
     if arr.ndim != 1:
         raise ValueError(f"{name}: expected a vector, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name}: contains NaN or Inf")
+    _require_finite(arr, name)
     if size is not None and arr.size != size:
         raise ValueError(f"{name}: expected {size} entries, got {arr.size}")
     return arr

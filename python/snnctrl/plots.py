@@ -22,6 +22,27 @@ def _grid(n):
     return fig, axes.ravel()
 
 
+def _per_state_figure(scenario, results, draw, ylabel, title):
+    """One panel per state; ``draw(ax, i, result, color, ls)`` plots a method into panel i."""
+    labels = state_labels(scenario)
+    fig, axes = _grid(len(labels))
+    for m, r in results.items():
+        color, ls = _STYLES.get(m, (None, "-"))
+        for i, ax in enumerate(axes[: len(labels)]):
+            draw(ax, i, r, color, ls)
+    for i, ax in enumerate(axes[: len(labels)]):
+        ax.set_ylabel(ylabel.format(labels[i]))
+        ax.grid(True, alpha=0.3)
+    for ax in axes[len(labels):]:
+        ax.set_visible(False)
+    axes[0].legend(fontsize=8)
+    for ax in axes[-2:]:
+        ax.set_xlabel("time (s)")
+    fig.suptitle(f"{title}: {scenario.name}")
+    fig.tight_layout()
+    return fig, axes[: len(labels)]
+
+
 def plot_states(scenario, results):
     """Controlled states of every method.
 
@@ -35,23 +56,10 @@ def plot_states(scenario, results):
     -------
     matplotlib.figure.Figure
     """
-    labels = state_labels(scenario)
-    fig, axes = _grid(len(labels))
-    for m, r in results.items():
-        color, ls = _STYLES.get(m, (None, "-"))
-        for i, ax in enumerate(axes[: len(labels)]):
-            ax.plot(r.t, r.x[:, i], color=color, ls=ls, lw=1.4, label=m)
-    for i, ax in enumerate(axes[: len(labels)]):
-        ax.set_ylabel(labels[i])
-        ax.grid(True, alpha=0.3)
-    for ax in axes[len(labels):]:
-        ax.set_visible(False)
-    axes[0].legend(fontsize=8)
-    for ax in axes[-2:]:
-        ax.set_xlabel("time (s)")
-    fig.suptitle(f"Controlled states: {scenario.name}")
-    fig.tight_layout()
-    return fig
+    def draw(ax, i, r, color, ls):
+        ax.plot(r.t, r.x[:, i], color=color, ls=ls, lw=1.4, label=r.method)
+
+    return _per_state_figure(scenario, results, draw, "{}", "Controlled states")[0]
 
 
 def plot_estimation_errors(scenario, results):
@@ -67,27 +75,18 @@ def plot_estimation_errors(scenario, results):
     -------
     matplotlib.figure.Figure
     """
-    labels = state_labels(scenario)
-    fig, axes = _grid(len(labels))
-    for m, r in results.items():
-        color, ls = _STYLES.get(m, (None, "-"))
-        err = r.x - r.x_hat
-        for i, ax in enumerate(axes[: len(labels)]):
-            ax.plot(r.t, err[:, i], color=color, ls=ls, lw=1.2, label=m)
-            if not r.is_spiking:
-                bound = 3 * np.sqrt(np.maximum(r.P_diag[:, i], 0))
-                ax.plot(r.t, bound, color=color, lw=0.7, alpha=0.6)
-                ax.plot(r.t, -bound, color=color, lw=0.7, alpha=0.6)
-    for i, ax in enumerate(axes[: len(labels)]):
-        ax.set_ylabel(f"error {labels[i]}")
-        ax.grid(True, alpha=0.3)
-        lim = max(abs(v) for line in ax.get_lines() for v in np.nan_to_num(line.get_ydata()[len(line.get_ydata()) // 10:]))
+    def draw(ax, i, r, color, ls):
+        ax.plot(r.t, r.x[:, i] - r.x_hat[:, i], color=color, ls=ls, lw=1.2, label=r.method)
+        if not r.is_spiking:
+            bound = 3 * np.sqrt(np.maximum(r.P_diag[:, i], 0))
+            ax.plot(r.t, bound, color=color, lw=0.7, alpha=0.6)
+            ax.plot(r.t, -bound, color=color, lw=0.7, alpha=0.6)
+
+    fig, axes = _per_state_figure(scenario, results, draw, "error {}", "Estimation errors with +-3 sigma bounds")
+    for ax in axes:  # zoom past the initial transient
+        tail = [np.nan_to_num(line.get_ydata()[len(line.get_ydata()) // 10:]) for line in ax.get_lines()]
+        lim = max(float(np.max(np.abs(y))) for y in tail) if tail else 1.0
         ax.set_ylim(-1.2 * lim - 1e-12, 1.2 * lim + 1e-12)
-    for ax in axes[len(labels):]:
-        ax.set_visible(False)
-    axes[0].legend(fontsize=8)
-    fig.suptitle(f"Estimation errors with +-3 sigma bounds: {scenario.name}")
-    fig.tight_layout()
     return fig
 
 

@@ -54,6 +54,11 @@ class SpikeCodingNetwork {
     std::vector<int> spikes;
     std::vector<char> active;
     std::array<std::uint64_t, 4> rng;
+    // Applies f to every field in a fixed order (one list for save and load).
+    template <class F>
+    void for_each_field(F&& f) {
+      f(V), f(r), f(y), f(spikes), f(active), f(rng);
+    }
   };
   State save() const { return {V_, r_, y_, spikes_, active_, rng_.state()}; }
   void restore(const State& s);
