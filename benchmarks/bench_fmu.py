@@ -2,9 +2,10 @@
 
 Measured in one run of this script, for each method on a preset's full horizon:
 
-* in-process: ``snnctrl.simulate`` of the scenario; the core's own wall time of the loop
-  divided by the number of steps (one step = control, plant step, measurement,
-  controller update and recording), median over ``--repeats`` runs;
+* in-process: ``snnctrl.simulate`` of the scenario; the core's own wall time of the run
+  minus that of a one-step run of the same scenario (set-up: gains, decoders, initial
+  rates), divided by the number of steps (one step = control, plant step, measurement,
+  controller update, divergence check and recording), median over ``--repeats`` runs;
 * FMU: the same closed loop as controller FMU + plant FMU, stepped by a Gauss-Seidel
   master in Python (fmpy for get/set). Each ``fmi2DoStep`` of the controller (and of the
   plant) is called through a bare ctypes function pointer and timed on its own with
@@ -144,13 +145,17 @@ def main():
     if args.quick:
         sc = sc.with_overrides({"simulation.t_final": 500 * sc.dt, "simulation.t_avg": 0.0})
     steps, dt = sc.steps, sc.dt
+    one_step = sc.with_overrides({"simulation.t_final": dt, "simulation.t_avg": 0.0})
     tmp = tempfile.mkdtemp(prefix="bench_fmu_")
     plant_fmu = export_fmu(sc, os.path.join(tmp, "plant.fmu"), plant=True)
     rows = []
     for method in METHODS:
         ctrl_fmu = export_fmu(sc, os.path.join(tmp, f"{method.replace('+', '_')}.fmu"), method=method)
         snnctrl.simulate(sc, method, seed=args.seed)  # warm-up
-        inproc = [snnctrl.simulate(sc, method, seed=args.seed).wall_seconds / steps for _ in range(repeats)]
+        setup = statistics.median(snnctrl.simulate(one_step, method, seed=args.seed).wall_seconds
+                                  for _ in range(max(5, repeats)))
+        inproc = [(snnctrl.simulate(sc, method, seed=args.seed).wall_seconds - setup) / (steps - 1)
+                  for _ in range(repeats)]
         ctrl_ns, plant_ns, loop_s, null_ns = [], [], [], []
         _fmu_run(ctrl_fmu, plant_fmu, min(steps, 200), dt, args.seed)  # warm-up
         for _ in range(repeats):
@@ -162,21 +167,27 @@ def main():
         row = {
             "method": method,
             "in_process_step_us": 1e6 * statistics.median(inproc),
+            "in_process_setup_ms": 1e3 * setup,
             "controller_doStep_median_us": 1e-3 * statistics.median(ctrl_ns),
+            "controller_doStep_mean_us": 1e-3 * statistics.fmean(ctrl_ns),
             "controller_doStep_p90_us": 1e-3 * float(np.percentile(ctrl_ns, 90)),
             "plant_doStep_median_us": 1e-3 * statistics.median(plant_ns),
+            "plant_doStep_mean_us": 1e-3 * statistics.fmean(plant_ns),
             "empty_ctypes_call_us": 1e-3 * statistics.median(null_ns),
             "fmu_master_loop_step_us": 1e6 * statistics.median(loop_s),
         }
         row["ratio_controller_doStep_to_in_process_step"] = (row["controller_doStep_median_us"]
                                                              / row["in_process_step_us"])
-        row["ratio_both_doSteps_to_in_process_step"] = ((row["controller_doStep_median_us"]
-                                                         + row["plant_doStep_median_us"]) / row["in_process_step_us"])
+        row["ratio_controller_doStep_mean_to_in_process_step"] = (row["controller_doStep_mean_us"]
+                                                                  / row["in_process_step_us"])
+        row["ratio_both_doSteps_mean_to_in_process_step"] = ((row["controller_doStep_mean_us"]
+                                                              + row["plant_doStep_mean_us"]) / row["in_process_step_us"])
         rows.append(row)
-        print(f"{method:14s} in-process step {row['in_process_step_us']:8.2f} us | controller doStep "
-              f"{row['controller_doStep_median_us']:8.2f} us (x{row['ratio_controller_doStep_to_in_process_step']:.2f})"
-              f" | plant doStep {row['plant_doStep_median_us']:6.2f} us | empty call "
-              f"{row['empty_ctypes_call_us']:.2f} us | master loop {row['fmu_master_loop_step_us']:7.1f} us/step",
+        print(f"{method:14s} in-process step {row['in_process_step_us']:7.2f} us | controller doStep median "
+              f"{row['controller_doStep_median_us']:6.2f} us (x{row['ratio_controller_doStep_to_in_process_step']:.2f})"
+              f" mean {row['controller_doStep_mean_us']:6.2f} us | plant doStep {row['plant_doStep_median_us']:5.2f} us"
+              f" | (ctrl+plant mean)/in-process x{row['ratio_both_doSteps_mean_to_in_process_step']:.2f} | empty call "
+              f"{row['empty_ctypes_call_us']:.2f} us | Python master loop {row['fmu_master_loop_step_us']:5.1f} us/step",
               flush=True)
     import shutil
 
@@ -190,14 +201,15 @@ def main():
         json.dump(result, f, indent=2)
     lines = [f"# FMU doStep against the in-process engine ({args.preset}, {steps} steps, N = {sc.N}, "
              f"{repeats} repeats)", "",
-             "| method | in-process step (us) | controller doStep median (us) | ratio | plant doStep (us) | "
-             "(controller + plant) / in-process | empty ctypes call (us) | Python master loop (us/step) |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| method | in-process step (us) | controller doStep median (us) | median / in-process | "
+             "controller doStep mean (us) | plant doStep median (us) | (controller + plant means) / in-process | "
+             "empty ctypes call (us) | Python master loop (us/step) |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['method']} | {r['in_process_step_us']:.2f} | {r['controller_doStep_median_us']:.2f} | "
-                     f"{r['ratio_controller_doStep_to_in_process_step']:.2f} | {r['plant_doStep_median_us']:.2f} | "
-                     f"{r['ratio_both_doSteps_to_in_process_step']:.2f} | {r['empty_ctypes_call_us']:.2f} | "
-                     f"{r['fmu_master_loop_step_us']:.1f} |")
+                     f"{r['ratio_controller_doStep_to_in_process_step']:.2f} | {r['controller_doStep_mean_us']:.2f} | "
+                     f"{r['plant_doStep_median_us']:.2f} | {r['ratio_both_doSteps_mean_to_in_process_step']:.2f} | "
+                     f"{r['empty_ctypes_call_us']:.2f} | {r['fmu_master_loop_step_us']:.1f} |")
     with open(os.path.join(args.out, "bench_fmu.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     print(f"wrote {os.path.join(args.out, 'bench_fmu.json')} and bench_fmu.md")

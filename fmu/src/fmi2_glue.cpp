@@ -83,28 +83,6 @@ void check_arrays(std::size_t nvr, const void* vr, const void* value) {
   if (nvr > 0 && (!vr || !value)) throw ModelError("null value reference or value array");
 }
 
-// Outputs read in initialisation mode are computed from the parameters set so far.
-void prepare_read(Instance& inst, const Variable& v) {
-  const bool computed = v.causality == Causality::Output || v.causality == Causality::CalculatedParameter;
-  if (computed && inst.phase == Phase::InitializationMode && !inst.model->built()) inst.model->build();
-}
-
-// Parameters until the end of initialisation, inputs also between steps.
-void prepare_write(Instance& inst, const Variable& v, std::size_t i) {
-  switch (v.causality) {
-    case Causality::Parameter:
-      if (inst.phase != Phase::Instantiated && inst.phase != Phase::InitializationMode)
-        throw ModelError("parameter " + element_name(v, i) + " is fixed after initialisation");
-      break;
-    case Causality::Input: break;
-    default: throw ModelError(element_name(v, i) + " is an output and cannot be set");
-  }
-}
-
-void after_write(Instance& inst) {
-  if (inst.phase != Phase::StepComplete && inst.model->built()) inst.model->unbuild();
-}
-
 const std::initializer_list<Phase> kReadable = {Phase::InitializationMode, Phase::StepComplete, Phase::Terminated,
                                                 Phase::Error};
 const std::initializer_list<Phase> kWritable = {Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete};
@@ -282,7 +260,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     for (size_t k = 0; k < nvr; ++k) {
       std::size_t i = 0;
       const Variable& v = real_var(inst, vr[k], i);
-      prepare_read(inst, v);
+      inst.prepare_read(v);
       value[k] = inst.model->get_float(v, i);
     }
     return fmi2OK;
@@ -296,7 +274,7 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
     for (size_t k = 0; k < nvr; ++k) {
       std::size_t i = 0;
       const Variable& v = int_var(inst, vr[k], i);
-      prepare_read(inst, v);
+      inst.prepare_read(v);
       if (v.type == VarType::UInt64) {
         const std::uint64_t x = inst.model->get_uint(v, i);
         if (x > static_cast<std::uint64_t>(std::numeric_limits<fmi2Integer>::max()))
@@ -335,10 +313,10 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     for (size_t k = 0; k < nvr; ++k) {
       std::size_t i = 0;
       const Variable& v = real_var(inst, vr[k], i);
-      prepare_write(inst, v, i);
+      inst.prepare_write(v, i);
       inst.model->set_float(v, i, value[k]);
     }
-    after_write(inst);
+    inst.after_write();
     return fmi2OK;
   });
 }
@@ -350,7 +328,7 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
     for (size_t k = 0; k < nvr; ++k) {
       std::size_t i = 0;
       const Variable& v = int_var(inst, vr[k], i);
-      prepare_write(inst, v, i);
+      inst.prepare_write(v, i);
       if (v.type == VarType::UInt64) {
         if (value[k] < 0) throw ModelError(v.name + ": must be >= 0, got " + std::to_string(value[k]));
         inst.model->set_uint(v, i, static_cast<std::uint64_t>(value[k]));
@@ -358,7 +336,7 @@ fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
         inst.model->set_int(v, i, value[k]);
       }
     }
-    after_write(inst);
+    inst.after_write();
     return fmi2OK;
   });
 }

@@ -30,6 +30,26 @@ void Instance::index_variables() {
   }
 }
 
+void Instance::prepare_read(const Variable& v) {
+  const bool computed = v.causality == Causality::Output || v.causality == Causality::CalculatedParameter;
+  if (computed && phase == Phase::InitializationMode && !model->built()) model->build();
+}
+
+void Instance::prepare_write(const Variable& v, std::size_t i) const {
+  switch (v.causality) {
+    case Causality::Parameter:
+      if (phase != Phase::Instantiated && phase != Phase::InitializationMode)
+        throw ModelError("parameter " + element_name(v, i) + " is fixed after initialisation");
+      break;
+    case Causality::Input: break;
+    default: throw ModelError(element_name(v, i) + " is an output and cannot be set");
+  }
+}
+
+void Instance::after_write() {
+  if (phase != Phase::StepComplete && model->built()) model->unbuild();
+}
+
 long Instance::substeps(double t, double h) const {
   const double dt = model->dt();
   if (!std::isfinite(h) || !(h > 0)) {

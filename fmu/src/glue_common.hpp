@@ -41,6 +41,15 @@ struct Instance {
   std::unordered_map<unsigned, const Variable*> arrays;
   void index_variables();
 
+  // Outputs and calculated parameters read in initialisation mode are computed from
+  // the parameters set so far (the model is built on demand).
+  void prepare_read(const Variable& v);
+  // Parameters until the end of initialisation, inputs also between steps; throws
+  // ModelError otherwise.
+  void prepare_write(const Variable& v, std::size_t i) const;
+  // A write before the end of initialisation invalidates a model built on demand.
+  void after_write();
+
   double time() const { return start_time + static_cast<double>(model->step_index()) * model->dt(); }
   // Number of internal steps in a communication step from t of length h; throws
   // ModelError unless t is the FMU's time and h a positive multiple of dt.

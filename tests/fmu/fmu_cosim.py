@@ -30,7 +30,7 @@ class Fmu:
         token = guid or (self.md.instantiationToken if self.fmi3 else self.md.guid)
         kwargs = dict(unzipDirectory=self.dir, modelIdentifier=self.md.coSimulation.modelIdentifier,
                       instanceName=instance_name)
-        kwargs["instantiationToken" if self.fmi3 else "guid"] = token
+        kwargs["guid"] = token  # fmpy names the FMI 3 instantiationToken guid too
         self.slave = cls(**kwargs)
         self.messages = []  # (status, category, message) of every logger call
         self._instantiated = False
