@@ -9,9 +9,16 @@ add_test(NAME fmu.fmi2_harness
 
 find_program(SNNCTRL_READELF NAMES readelf)
 if(CMAKE_NM AND SNNCTRL_READELF)
-  foreach(kind controller plant)
-    add_test(NAME fmu.fmi2_exports_${kind}
-             COMMAND ${CMAKE_COMMAND} -DLIB=$<TARGET_FILE:snnctrl_fmi2_${kind}> -DPREFIX=fmi2 -DCOUNT=34
-                     -DNM=${CMAKE_NM} -DREADELF=${SNNCTRL_READELF} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
+  # FMI 2: the 34 co-simulation functions; FMI 3: all 75 functions of fmi3Functions.h.
+  foreach(fmi_count 2:34 3:75)
+    string(REPLACE ":" ";" pair "${fmi_count}")
+    list(GET pair 0 fmi)
+    list(GET pair 1 count)
+    foreach(kind controller plant)
+      add_test(NAME fmu.fmi${fmi}_exports_${kind}
+               COMMAND ${CMAKE_COMMAND} -DLIB=$<TARGET_FILE:snnctrl_fmi${fmi}_${kind}> -DPREFIX=fmi${fmi}
+                       -DCOUNT=${count} -DNM=${CMAKE_NM} -DREADELF=${SNNCTRL_READELF}
+                       -P ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.cmake)
+    endforeach()
   endforeach()
 endif()
