@@ -1,7 +1,7 @@
 """A plain numpy implementation of the SNN-LQR-MSIF closed loop (the baseline).
 
 Written from docs/theory.md, not from the C++ sources, for the corrected conventions
-of the ``rendezvous`` and ``workbench`` presets:
+(presets ``rendezvous``, ``workbench`` and their ``-scaled`` variants):
 
 * plant: exact zero-order hold, ``x[k+1] = Ad x[k] + Bd u[k] + w[k]``,
   ``w ~ N(0, Qd)`` (Van Loan), ``z[k] = C x[k] + v[k]``, ``v ~ N(0, R)``;
@@ -19,6 +19,11 @@ of the ``rendezvous`` and ``workbench`` presets:
   ``F = (Phi_x - I)/dt, Bf = Phi_u/dt, Kf = Phi_z/dt`` with ``xhat+ = Phi_x xhat +
   Phi_u u + Phi_z z`` the exact step of ``xhat' = (Ahat - K C) xhat + B u + K z``, so
   that the spike-free limit of the network is the exact filter;
+* optionally (docs/theory.md section 8) network coordinates ``xi = S^-1 x``,
+  ``S = diag(state_scale)``: every filter matrix, the reference and the LQR are
+  transformed (``S^-1 F S``, ``S^-1 Bf``, ``S^-1 Kf``, ``Kc S``), ``x_hat = S D r``;
+  and the leak-compensated voltage (``leak = "compensated"``):
+  ``V' = G^T (X' + lambda G r) + mu lambda^3 r + Omega_f s`` with no ``-lambda V``;
   ``Omega_f = -(G^T G + mu lambda^2 I)``, thresholds
   ``T_i = (|G_i|^2 + nu lambda + mu lambda^2) / divisor``;
   between step boundaries ``r`` decays as ``exp(-lambda t)`` and the voltage ODE is
@@ -56,7 +61,6 @@ SUPPORTED = {
     ("network", "spike_mode"): "impulse",
     ("network", "fast_weights"): "boerlin",
     ("network", "initial_rates"): "pinv-stacked",
-    ("network", "leak"): "leaky",
 }
 
 
@@ -108,8 +112,8 @@ def check_scenario(sc):
         raise NotImplementedError("faults (silencing, outliers)")
     if any(cfg["reference"][k] is not None for k in ("x", "times", "values")):
         raise NotImplementedError("a reference trajectory (the regulation target is zero)")
-    if cfg["network"]["state_scale"] is not None:
-        raise NotImplementedError("network.state_scale")
+    if cfg["network"]["leak"] not in ("leaky", "compensated"):  # pragma: no cover - schema
+        raise NotImplementedError(f"network.leak = {cfg['network']['leak']!r}")
 
 
 def noise_from_result(sc, result):
@@ -210,12 +214,24 @@ def simulate(scenario, seed=0, weights="lowrank", process_noise=None, sensor_noi
     T = (np.sum(G * G, axis=0) + nu * lam + mu * lam**2) / float(net["threshold_divisor"])
     self_reset = mu * lam**2
     sigma_v = float(net["voltage_noise"]) * np.sqrt(dt) if voltage_noise else 0.0
-    cap = int(net["max_spikes_per_step"]) or N
+    cap = int(net["max_spikes_per_step"]) or min(50 * N, 2**30)   # safety cap (theory.md: 50 N)
 
-    # Exact integration over a step of V' = -lam V + G^T (c + L y0 e^{-lam t}).
-    decay = np.exp(-lam * dt)
-    phi = (1.0 - decay) / lam                     # int_0^dt e^{-lam (dt - s)} ds
-    psi = dt * decay                              # int_0^dt e^{-lam (dt - s)} e^{-lam s} ds
+    leaky = net["leak"] == "leaky"
+    scale = np.ones(nx) if net["state_scale"] is None else np.asarray(net["state_scale"], dtype=float)
+    Sm, Sinv = np.diag(scale), np.diag(1.0 / scale)
+    Kc_xi = Kc @ Sm                               # the LQR in network coordinates
+
+    # Exact integration over a step of V' = -a V + G^T (c + L y0 e^{-lam t}) + kappa r0 e^{-lam t}:
+    # V(dt) = e^{-a dt} V + phi G^T c + psi (G^T L y0 + kappa r0).
+    decay = np.exp(-lam * dt)                     # of r and y = G r
+    if leaky:                                     # a = lam, kappa = 0
+        a_decay, kappa = decay, 0.0
+        phi = (1.0 - decay) / lam                 # int_0^dt e^{-lam (dt - s)} ds
+        psi = dt * decay                          # int_0^dt e^{-lam (dt - s)} e^{-lam s} ds
+    else:                                         # compensated: a = 0, kappa = mu lam^3
+        a_decay, kappa = 1.0, mu * lam**3
+        phi = dt
+        psi = (1.0 - decay) / lam                 # int_0^dt e^{-lam s} ds
 
     if weights == "dense":
         W_fast = -(G.T @ G)                       # Omega_f = -(G^T G + mu lam^2 I)
@@ -224,7 +240,7 @@ def simulate(scenario, seed=0, weights="lowrank", process_noise=None, sensor_noi
 
     x_ref = np.zeros(nx)                          # regulation to zero
     x_ref_prev = x_ref.copy()
-    r = np.linalg.pinv(G) @ np.concatenate([xhat0, x_ref])
+    r = np.linalg.pinv(G) @ np.concatenate([xhat0 / scale, x_ref / scale])
     V = np.zeros(N)
 
     if process_noise is None:
@@ -248,8 +264,8 @@ def simulate(scenario, seed=0, weights="lowrank", process_noise=None, sensor_noi
     # ------------------------------------------------------------------ loop
     for k in range(steps + 1):
         y = G @ r
-        u = -Kc @ (y[:nx] - y[nx:])
-        xs[k], xhats[k], us[k], zs[k] = x, y[:nx], u, z
+        u = -Kc_xi @ (y[:nx] - y[nx:])
+        xs[k], xhats[k], us[k], zs[k] = x, scale * y[:nx], u, z
         if k == steps:
             break
         # plant and sensor
@@ -268,19 +284,26 @@ def simulate(scenario, seed=0, weights="lowrank", process_noise=None, sensor_noi
             else:
                 Phi_x, Phi_u, Phi_z = filter_propagator(Ahat, B, C, K, dt)
                 F, Bf, Kf = (Phi_x - np.eye(nx)) / dt, Phi_u / dt, Phi_z / dt
+            F, Bf, Kf = Sinv @ F @ Sm, Sinv @ Bf, Sinv @ Kf     # network coordinates
             L = np.zeros((m, m))
-            BK = Bf @ Kc
+            BK = Bf @ Kc_xi
             L[:nx, :nx] = F + lam * np.eye(nx) - BK
             L[:nx, nx:] = BK
+            if not leaky:
+                L[nx:, nx:] = lam * np.eye(nx)        # X' + lam G r: the decoded reference
             filt_K = K
         # drive in decoded coordinates: g = c + L y
-        c = np.concatenate([Kf @ z, x_ref_dot + lam * x_ref])
+        ref_term = x_ref_dot + lam * x_ref if leaky else x_ref_dot
+        c = np.concatenate([Kf @ z, ref_term / scale])
         if weights == "lowrank":
-            V = decay * V + G.T @ (phi * c + psi * (L @ y))
+            V = a_decay * V + G.T @ (phi * c + psi * (L @ y))
+            if kappa:
+                V += (psi * kappa) * r
         else:
             if L_slow is not L:
                 W_slow, L_slow = G.T @ (L @ G), L   # all slow weights, N x N (new gain)
-            V = decay * V + phi * (G.T @ c) + psi * (W_slow @ r)
+                W_slow[np.diag_indices(N)] += kappa
+            V = a_decay * V + phi * (G.T @ c) + psi * (W_slow @ r)
         if sigma_v > 0:
             V += sigma_v * rng.standard_normal(N)
         r *= decay

@@ -21,8 +21,8 @@ import numpy_reference as ref  # noqa: E402
 NOISE_FREE = {"noise.Q": [0.0] * 6, "noise.R": [1e-12] * 3, "network.voltage_noise": 0.0}
 
 
-def _pair(overrides, weights="lowrank", seed=0):
-    sc = snnctrl.load_scenario("rendezvous").with_overrides(dict(overrides, **{"simulation.t_avg": 0.0}))
+def _pair(overrides, weights="lowrank", seed=0, preset="rendezvous"):
+    sc = snnctrl.load_scenario(preset).with_overrides(dict(overrides, **{"simulation.t_avg": 0.0}))
     cpp = snnctrl.simulate(sc, "snn-lqr-msif", seed)
     w, v = ref.noise_from_result(sc, cpp)
     npy = ref.simulate(sc, seed, weights=weights, process_noise=w, sensor_noise=v)
@@ -52,6 +52,16 @@ def test_preset_noise_run_agrees_with_numpy_over_full_horizon():
     assert sc.steps == 3600
     _assert_agree(sc, cpp, npy)
     assert np.max(np.abs(cpp.x[-1])) < 0.2 * np.max(np.abs(cpp.x[0]))  # it does rendezvous
+
+
+@pytest.mark.parametrize("preset", ["rendezvous-scaled", "workbench", "workbench-scaled"])
+def test_other_corrected_presets_agree_with_numpy(preset):
+    # Network coordinates (state_scale) and the leak-compensated voltage of theory.md
+    # section 8, and the workbench's double integrator.
+    if preset not in snnctrl.preset_names():
+        pytest.skip(f"no preset {preset}")
+    sc, cpp, npy = _pair({"network.voltage_noise": 0.0}, seed=1, preset=preset)
+    _assert_agree(sc, cpp, npy)
 
 
 def test_dense_weights_baseline_agrees():
