@@ -9,10 +9,11 @@ from .errors import ScenarioError, SimulationDiverged
 from .presets import load_scenario, preset_names, preset_text
 from .results import SimulationResult
 from .scenario import Scenario
+from .systems import LinearSystem, clohessy_wiltshire, double_integrator, mean_motion
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "Scenario", "ScenarioError", "SimulationDiverged", "SimulationResult", "decoders", "load_scenario",
+    "LinearSystem", "Scenario", "ScenarioError", "clohessy_wiltshire", "double_integrator", "mean_motion", "SimulationDiverged", "SimulationResult", "decoders", "load_scenario",
     "lqr", "methods", "preset_names", "preset_text", "simulate", "__version__",
 ]

@@ -5,11 +5,11 @@ import inspect
 import pytest
 
 import snnctrl
-from snnctrl import api, cli, plots, presets, progress, results, runner, scenario
+from snnctrl import api, cli, plots, presets, progress, results, runner, scenario, systems
 
 
 def public_callables():
-    mods = [api, cli, plots, presets, progress, results, runner, scenario]
+    mods = [api, cli, plots, presets, progress, results, runner, scenario, systems]
     try:
         from snnctrl import reproduce  # noqa: F401
 
