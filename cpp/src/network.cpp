@@ -39,7 +39,8 @@ SpikeCodingNetwork::SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thre
   n_active_ = static_cast<int>(N);
   // The greedy loop always ends (each spike lowers the coding loss by 2 (V_i - T_i) > 0);
   // the cap only turns a runaway network into an error instead of a hang.
-  cap_ = cfg_.max_spikes_per_step > 0 ? cfg_.max_spikes_per_step : static_cast<int>(std::min<long>(50 * N, 1L << 30));
+  // Default 4 N + 100: an outlier of 200 sigma on the rendezvous needs about N / 2.
+  cap_ = cfg_.max_spikes_per_step > 0 ? cfg_.max_spikes_per_step : static_cast<int>(std::min<long>(4 * N + 100, 1L << 30));
   if (cfg_.dense_reference) dense_GtG_ = G_.transpose() * G_;
   Gt_ = G_.transpose();
   y_.resize(G_.rows());

@@ -62,7 +62,7 @@ struct NetworkConfig {
   double threshold_divisor = 2.0;
   InitialRates initial_rates = InitialRates::PinvStacked;
   VoltageLeak leak = VoltageLeak::Leaky;
-  int max_spikes_per_step = 0;   // 0: 50 N
+  int max_spikes_per_step = 0;   // 0: 4 N + 100
   Vec state_scale;               // empty: none; else network coordinates xi = x / scale
   bool normalize_columns = false;  // decoder columns scaled to norm D_scale (Slijkhuis style)
   std::vector<Silencing> silencing;
