@@ -170,7 +170,7 @@ class ControllerModel final : public Model {
         break;
       case kMaxSpikes:
         if (x < 0 || x > std::numeric_limits<int>::max())
-          throw ModelError("max_spikes_per_step: must be >= 0 (0: N), got " + std::to_string(x));
+          throw ModelError("max_spikes_per_step: must be >= 0 (0: the default cap), got " + std::to_string(x));
         s_.network.max_spikes_per_step = static_cast<int>(x);
         break;
       default: throw ModelError(v.name + ": cannot be set");

@@ -44,7 +44,7 @@ _PLATFORM_DIR = {2: "linux64", 3: "x86_64-linux"}
 _CONTROLLER_SCALARS = (
     ("N", "network.N", "int", "spiking", "number of neurons"),
     ("max_spikes_per_step", "network.max_spikes_per_step", "int", "spiking",
-     "safety cap on spikes per internal step (0: N)"),
+     "safety cap on spikes per internal step (0: the core default)"),
     ("lambda", "network.lambda", "real", "spiking", "leak rate of the filtered spike trains (1/s)"),
     ("mu", "network.mu", "real", "spiking", "quadratic spike cost"),
     ("nu", "network.nu", "real", "spiking", "linear spike cost"),

@@ -6,19 +6,8 @@ the in-process reference. Horizons are shortened to keep the suite fast.
 
 import pytest
 
-import snnctrl
+from fmu_helpers import short_scenario
 from snnctrl.fmu_export import export_fmu
-
-#: Shortened horizons (s) of the corrected presets and their paper-code twins.
-T_FINAL = {"workbench": 1.0, "rendezvous": 20.0, "workbench-paper-code": 1.0, "rendezvous-paper-code": 10.0}
-METHODS = ("lqg", "lqr-msif", "snn-lqr-msif", "snn-msif+lqr")
-
-
-def short_scenario(preset, overrides=None):
-    """A preset with a shortened horizon (and optional further overrides)."""
-    o = {"simulation.t_final": T_FINAL[preset], "simulation.t_avg": 0.0}
-    o.update(overrides or {})
-    return snnctrl.load_scenario(preset).with_overrides(o)
 
 
 @pytest.fixture(scope="session")

@@ -4,21 +4,8 @@ import numpy as np
 import pytest
 
 import snnctrl
-from conftest import METHODS, short_scenario
 from fmu_cosim import Fmu, cosimulate
-
-TOL = 1e-9
-
-
-def assert_matches(out, ref):
-    for key in ("x", "x_hat", "u", "z"):
-        got, want = out[key], getattr(ref, key)
-        assert got.shape == want.shape, key
-        np.testing.assert_allclose(got, want, rtol=0, atol=TOL, err_msg=key)
-    if ref.is_spiking:
-        np.testing.assert_allclose(out["active_fraction"][1:], ref.active_fraction[1:], rtol=0, atol=1e-12)
-        counts = np.bincount(ref.spike_steps, minlength=ref.steps + 1)
-        np.testing.assert_array_equal(out["spikes"], counts)
+from fmu_helpers import METHODS, assert_matches, short_scenario
 
 
 @pytest.mark.parametrize("method", METHODS)

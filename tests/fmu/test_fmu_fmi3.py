@@ -13,9 +13,8 @@ from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
 import snnctrl
-from conftest import METHODS, short_scenario
 from fmu_cosim import Fmu, cosimulate
-from test_fmu_closed_loop import assert_matches
+from fmu_helpers import METHODS, assert_matches, short_scenario
 
 
 @pytest.mark.parametrize("method", METHODS + ("plant",))

@@ -10,7 +10,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from conftest import METHODS
+from fmu_helpers import METHODS
 
 #: Every FMI 2.0 function a co-simulation FMU must export.
 FMI2_CS_FUNCTIONS = {

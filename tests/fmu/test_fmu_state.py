@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from conftest import METHODS, short_scenario
+from fmu_helpers import METHODS, short_scenario
 from fmu_cosim import Fmu, cosimulate
 
 
