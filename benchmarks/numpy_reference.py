@@ -214,7 +214,7 @@ def simulate(scenario, seed=0, weights="lowrank", process_noise=None, sensor_noi
     T = (np.sum(G * G, axis=0) + nu * lam + mu * lam**2) / float(net["threshold_divisor"])
     self_reset = mu * lam**2
     sigma_v = float(net["voltage_noise"]) * np.sqrt(dt) if voltage_noise else 0.0
-    cap = int(net["max_spikes_per_step"]) or min(50 * N, 2**30)   # safety cap (theory.md: 50 N)
+    cap = int(net["max_spikes_per_step"]) or 4 * N + 100   # safety cap (theory.md: 4 N + 100)
 
     leaky = net["leak"] == "leaky"
     scale = np.ones(nx) if net["state_scale"] is None else np.asarray(net["state_scale"], dtype=float)
