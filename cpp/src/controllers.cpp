@@ -57,6 +57,19 @@ void load_estimator(ByteReader& r, Estimator& e) {
 
 Mat pinv(const Mat& M) { return M.completeOrthogonalDecomposition().pseudoInverse(); }
 
+// Least-norm r with M r = y for a wide M (m x N, m << N): M^T (M M^T)^-1 y costs O(N m^2)
+// and O(N m) memory, where the pseudo-inverse forms an N x m matrix. Falls back to the
+// pseudo-inverse when M M^T is singular (rank-deficient decoders).
+Vec least_norm(const Mat& M, const Vec& y) {
+  const Mat MMt = M * M.transpose();
+  Eigen::LLT<Mat> llt(MMt);
+  if (llt.info() == Eigen::Success) {
+    Eigen::SelfAdjointEigenSolver<Mat> es(MMt, Eigen::EigenvaluesOnly);
+    if (es.eigenvalues().minCoeff() > 1e-12 * es.eigenvalues().maxCoeff()) return M.transpose() * llt.solve(y);
+  }
+  return pinv(M) * y;
+}
+
 // Filter + LQR: LQG (Kalman), LQR-MSIF, LQR-SIF.
 class FilterLqr final : public Controller {
  public:
@@ -172,7 +185,7 @@ class SpikingController final : public Controller {
     Vec y0(G.rows());
     y0.head(n_) = xi0;
     if (full_) y0.tail(n_) = inv.asDiagonal() * x_ref_;
-    const Vec r0 = cfg_.initial_rates == InitialRates::PinvD ? Vec(pinv(D_) * xi0) : Vec(pinv(G) * y0);
+    const Vec r0 = cfg_.initial_rates == InitialRates::PinvD ? least_norm(D_, xi0) : least_norm(G, y0);
     net.set_rates(r0);
     return net;
   }

@@ -37,9 +37,16 @@ RiccatiFlow::RiccatiFlow(const Mat& A, const Mat& Q, const Mat& S, double h) {
   F12_ = E.topRightCorner(n, n);
   F21_ = E.bottomLeftCorner(n, n);
   F22_ = E.bottomRightCorner(n, n);
+  if (S.isZero(0.0)) {
+    // X = F11 = e^{-A^T h}, Y = F21 + F22 P  =>  P(h) = F22 P F22^T + F21 F22^T.
+    linear_ = true;
+    F21_ = F21_ * F22_.transpose();
+    F21_ = 0.5 * (F21_ + F21_.transpose());
+  }
 }
 
 Mat RiccatiFlow::apply(const Mat& P) const {
+  if (linear_) return F22_ * P * F22_.transpose() + F21_;
   const Mat X = F11_ + F12_ * P;
   const Mat Y = F21_ + F22_ * P;
   // P = Y X^-1  <=>  X^T P^T = Y^T

@@ -94,15 +94,15 @@ void SpikeCodingNetwork::step(const Drive& d, long step_index) {
     step_paper_code(d);
 }
 
-void SpikeCodingNetwork::fire(int i) {
+int SpikeCodingNetwork::fire_and_find_next(int i) {
   r_(i) += 1.0;
   y_ += G_.col(i);
-  if (cfg_.dense_reference) {
-    V_ -= dense_GtG_.col(i);
-  } else {
-    V_.noalias() -= Gt_ * G_.col(i);
-  }
   V_(i) -= reset_self_;
+  if (cfg_.dense_reference)
+    V_ -= dense_GtG_.col(i);
+  else
+    V_.noalias() -= Gt_ * G_.col(i);
+  return most_excited();
 }
 
 void SpikeCodingNetwork::step_impulse(const Drive& d, long step_index) {
@@ -119,15 +119,13 @@ void SpikeCodingNetwork::step_impulse(const Drive& d, long step_index) {
   r_ *= el;
   y_ *= el;
   spikes_.clear();
-  for (int count = 0;; ++count) {
-    const int best = most_excited();
-    if (best < 0) break;
+  for (int best = most_excited(), count = 0; best >= 0; ++count) {
     if (count >= cap_)
       throw SimulationDiverged("network", step_index, -1,
                                "more than max_spikes_per_step = " + std::to_string(cap_) +
                                    " spikes in one step (runaway network)");
-    fire(best);
     spikes_.push_back(best);
+    best = fire_and_find_next(best);
   }
 }
 

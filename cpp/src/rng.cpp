@@ -38,8 +38,6 @@ double Rng::normal() {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
 }
 
-namespace {
-
 // Layer edges x_i of a 128-layer ziggurat for the half normal exp(-x^2/2):
 // x_1 = R, each layer has area V, x_0 = V / f(R) is the base layer's virtual width.
 struct ZigguratTables {
@@ -61,15 +59,21 @@ struct ZigguratTables {
   }
 };
 
+namespace {
 const ZigguratTables& ziggurat() {
   static const ZigguratTables t;
   return t;
 }
-
 }  // namespace
 
-double Rng::normal_ziggurat() {
-  const ZigguratTables& z = ziggurat();
+double Rng::normal_ziggurat() { return normal_ziggurat_with(ziggurat()); }
+
+void Rng::fill_normal(double* out, long n) {
+  const ZigguratTables& z = ziggurat();  // one guard check per vector, not per draw
+  for (long i = 0; i < n; ++i) out[i] = normal_ziggurat_with(z);
+}
+
+inline double Rng::normal_ziggurat_with(const ZigguratTables& z) {
   for (;;) {
     const std::uint64_t bits = next_u64();
     const int layer = static_cast<int>(bits & 0x7F);
@@ -89,10 +93,6 @@ double Rng::normal_ziggurat() {
     const double f_next = std::exp(-0.5 * (z.x[layer + 1] * z.x[layer + 1] - x * x));
     if (f_next + uniform() * (f_here - f_next) < 1.0) return x;
   }
-}
-
-void Rng::fill_normal(double* out, long n) {
-  for (long i = 0; i < n; ++i) out[i] = normal_ziggurat();
 }
 
 Vec Rng::normal_vector(long n) {

@@ -20,7 +20,8 @@ Mat msif_gain(const Mat& C, const Mat& P, const Mat& R, double delta, bool first
 Mat sif_gain(const Mat& C, const Vec& innovation, double delta);
 
 // Exact flow of P' = A P + P A^T + Q - P S P over h (Hamiltonian exponential,
-// P(h) = Y X^-1). S = 0 gives the Lyapunov (fixed-gain) covariance flow.
+// P(h) = Y X^-1). With S = 0 (a fixed-gain covariance) this is the linear map
+// P(h) = Phi P Phi^T + Qd, applied without any solve.
 class RiccatiFlow {
  public:
   RiccatiFlow() = default;
@@ -29,6 +30,7 @@ class RiccatiFlow {
 
  private:
   Mat F11_, F12_, F21_, F22_;
+  bool linear_ = false;  // S == 0: F22_ = Phi, F21_ = Qd
 };
 
 // Exact one-step map of xhat' = (A - K C) xhat + B u + K z with u, z held over h:

@@ -69,7 +69,9 @@ class SpikeCodingNetwork {
   // Adds G^T (phi c + psi L y0) + psi kappa r0, the whole deterministic drive of a step.
   void add_drive(const Drive& d, double phi, double psi, Vec& out);
   int most_excited() const;  // active neuron furthest above threshold, or -1
-  void fire(int i);
+  // Emits a spike of neuron i (r_i += 1, fast reset) and returns the next most excited
+  // neuron, or -1.
+  int fire_and_find_next(int i);
 
   NetworkConfig cfg_;
   Mat G_;

@@ -9,6 +9,8 @@
 
 namespace snnctrl {
 
+struct ZigguratTables;
+
 enum class Stream : std::uint64_t {
   PlantNoise = 1,
   SensorNoise = 2,
@@ -38,6 +40,7 @@ class Rng {
   void set_state(const std::array<std::uint64_t, 4>& s) { s_ = s; }
 
  private:
+  double normal_ziggurat_with(const ZigguratTables& z);
   std::array<std::uint64_t, 4> s_;
 };
 
