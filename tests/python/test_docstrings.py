@@ -12,8 +12,10 @@ def public_callables():
     mods = [api, cli, plots, presets, progress, results, runner, scenario, systems]
     try:
         from snnctrl import reproduce  # noqa: F401
+        from snnctrl.commands import reproduce as reproduce_command
 
-        mods.append(reproduce)
+        mods += [reproduce, reproduce.executor, reproduce.experiments, reproduce.figures, reproduce.report,
+                 reproduce.stats, reproduce.worker, reproduce_command]
     except ImportError:
         pass
     seen = set()

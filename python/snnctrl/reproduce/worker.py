@@ -1,0 +1,309 @@
+"""What one run of a sweep does, in whatever process runs it.
+
+A *run spec* is a small, JSON- and pickle-friendly dictionary::
+
+    {"preset": "rendezvous",                      # preset name or TOML path
+     "overrides": {"faults.model_scale": 0.9},   # dotted scenario keys
+     "method": "snn-lqr-msif",
+     "seed": 3,
+     "extras": {"windows": [[0, 100], [100, 360]]}}   # optional small diagnostics
+
+:func:`run_spec` loads the preset, applies the overrides, simulates and returns only
+the metrics (a few numbers per state, never time series). A run that diverges is a
+result (``status = "diverged"``), not an error, so a sweep counts it as failed and
+goes on.
+"""
+
+import functools
+import hashlib
+import json
+import math
+import os
+import pathlib
+import time
+
+import numpy as np
+
+#: Bump when the metrics a run returns change meaning; it is part of every cache key.
+METRICS_VERSION = 1
+
+
+@functools.lru_cache(maxsize=1)
+def core_fingerprint():
+    """A short hash of the compiled core, so that cached runs of another build are not reused.
+
+    Returns
+    -------
+    str
+        16 hex digits of the SHA-256 of the extension module's file.
+    """
+    from .. import _core
+
+    path = getattr(_core, "__file__", None)
+    if not path or not os.path.exists(path):
+        return "unknown"
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()[:16]
+
+
+@functools.lru_cache(maxsize=64)
+def _scenario(preset, overrides_json):
+    from ..presets import load_scenario
+
+    sc = load_scenario(preset)
+    overrides = json.loads(overrides_json)
+    return sc.with_overrides(overrides) if overrides else sc
+
+
+def scenario_of(spec):
+    """The scenario a run spec describes (preset with its overrides applied).
+
+    Parameters
+    ----------
+    spec : dict
+        Run spec.
+
+    Returns
+    -------
+    Scenario
+    """
+    return _scenario(spec["preset"], json.dumps(spec.get("overrides") or {}, sort_keys=True))
+
+
+def _clean(x):
+    """JSON-safe value: NaN/Inf become None, numpy scalars and arrays become Python."""
+    if isinstance(x, dict):
+        return {k: _clean(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_clean(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _clean(x.tolist())
+    if isinstance(x, (np.floating, float)):
+        x = float(x)
+        return x if math.isfinite(x) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    return x
+
+
+def _test_hooks(hooks):
+    """Fault injection for the tests: die once (marker file), or sleep."""
+    if not hooks:
+        return
+    marker = hooks.get("die_once")
+    if marker:
+        p = pathlib.Path(marker)
+        if not p.exists():
+            p.write_text(str(os.getpid()))
+            os._exit(17)  # the worker process dies mid-run, as a crashed node would
+    if hooks.get("sleep"):
+        time.sleep(float(hooks["sleep"]))
+
+
+def run_spec(spec):
+    """Simulate one run spec and return its metrics.
+
+    Parameters
+    ----------
+    spec : dict
+        ``preset``, ``overrides``, ``method``, ``seed`` and optionally ``extras``
+        (see the module docstring and :func:`compute_extras`) and ``test`` (fault
+        injection used by the test suite: ``die_once`` marker path, ``sleep`` seconds).
+
+    Returns
+    -------
+    dict
+        ``status`` (``"ok"`` or ``"diverged"``), ``avg_abs_state``,
+        ``avg_abs_est_error`` (lists per state), ``spike_fraction``,
+        ``max_active_fraction`` and ``N`` (None for non-spiking methods), ``wall_s``,
+        ``extras`` (dict), ``core`` (fingerprint of the build that ran it); for a
+        diverged run ``message`` and ``step`` instead of the metrics.
+    """
+    from ..api import simulate
+    from ..errors import SimulationDiverged
+
+    _test_hooks(spec.get("test"))
+    sc = scenario_of(spec)
+    t0 = time.perf_counter()
+    try:
+        r = simulate(sc, spec["method"], seed=int(spec["seed"]))
+    except SimulationDiverged as exc:
+        return _clean({"status": "diverged", "message": str(exc), "step": int(getattr(exc, "step", -1)),
+                       "wall_s": time.perf_counter() - t0, "core": core_fingerprint()})
+    out = {
+        "status": "ok",
+        "avg_abs_state": r.avg_abs_state,
+        "avg_abs_est_error": r.avg_abs_est_error,
+        "spike_fraction": r.spike_fraction if r.is_spiking else None,
+        "max_active_fraction": r.max_active_fraction if r.is_spiking else None,
+        "N": r.N if r.is_spiking else None,
+        "wall_s": time.perf_counter() - t0,
+        "extras": compute_extras(spec.get("extras") or {}, sc, r),
+        "core": core_fingerprint(),
+    }
+    if not all(np.isfinite(out["avg_abs_state"])):
+        out["status"] = "diverged"
+        out["message"] = "non-finite averaged error"
+    return _clean(out)
+
+
+# ---------------------------------------------------------------------- extras
+def _steps_of(sc, t):
+    return int(round(float(t) / sc.dt))
+
+
+def active_windows(result, sc, windows):
+    """Mean share of neurons active per step within time windows.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A spiking run.
+    sc : Scenario
+        Its scenario.
+    windows : list of (float, float)
+        ``[t0, t1)`` windows in seconds.
+
+    Returns
+    -------
+    list of float
+    """
+    af = result.active_fraction
+    out = []
+    for t0, t1 in windows:
+        k0, k1 = max(1, _steps_of(sc, t0)), min(af.size, _steps_of(sc, t1))
+        out.append(float(np.mean(af[k0:k1])) if k1 > k0 else float("nan"))
+    return out
+
+
+def _half_recovery(series, base, peak_index):
+    """Steps from the outlier step until ``series`` is back below half-way to ``base``."""
+    peak = series[peak_index]
+    level = base + 0.5 * (peak - base)
+    after = np.nonzero(series[peak_index:] <= level)[0]
+    return int(peak_index + after[0]) if after.size else None
+
+
+def outlier_response(result, sc, times, before=20):
+    """How the network and the estimate react to each measurement outlier.
+
+    For outlier step ``k`` and the steps up to the next outlier (or the end):
+    ``base_active`` is the mean active share over the ``before`` steps before ``k``,
+    ``peak_active`` the largest share in the first 10 steps from ``k``,
+    ``burst_steps`` the number of steps from ``k`` until the active share is back at
+    or below half-way between peak and base (the width of the burst, the paper's
+    "rejected within 2-3 time steps"); ``err_base`` and ``err_peak`` the norm of the
+    output estimation error ``|C (x - x_hat)|`` before and after, and
+    ``err_halflife_steps`` the steps until it is back half-way (None if not within the
+    window).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    sc : Scenario
+        Its scenario.
+    times : list of float
+        Outlier times (s).
+    before : int, optional
+        Steps of the baseline window.
+
+    Returns
+    -------
+    list of dict
+        One entry per outlier.
+    """
+    ks = [_steps_of(sc, t) for t in times]
+    C = sc.C
+    err = np.linalg.norm((result.x - result.x_hat) @ C.T, axis=1)
+    af = result.active_fraction if result.is_spiking else None
+    out = []
+    for j, k in enumerate(ks):
+        end = ks[j + 1] if j + 1 < len(ks) else result.steps + 1
+        b0 = max(1, k - before)
+        seg_err = err[k:end]
+        e_base = float(np.mean(err[b0:k])) if k > b0 else float("nan")
+        peak_e = int(np.argmax(seg_err[: min(10, seg_err.size)]))
+        entry = {"t": float(times[j]), "step": k, "err_base": e_base, "err_peak": float(seg_err[peak_e]),
+                 "err_halflife_steps": _half_recovery(seg_err, e_base, peak_e)}
+        if af is not None:
+            seg = af[k:end]
+            base = float(np.mean(af[b0:k])) if k > b0 else float("nan")
+            peak_i = int(np.argmax(seg[: min(10, seg.size)]))
+            rec = _half_recovery(seg, base, peak_i)
+            entry.update({"base_active": base, "peak_active": float(seg[peak_i]),
+                          "burst_steps": None if rec is None else max(1, rec)})
+        out.append(entry)
+    return out
+
+
+def phase_rates(result, sc, bounds, fractions):
+    """Firing rates per surviving neuron and estimation errors between silencing events.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A spiking run.
+    sc : Scenario
+        Its scenario.
+    bounds : list of float
+        Phase boundaries in seconds, ``[0, t1, ..., t_final]``.
+    fractions : list of float
+        Silenced share of N in each phase (``len(bounds) - 1`` values; nested sets).
+
+    Returns
+    -------
+    list of dict
+        Per phase: ``t0``, ``t1``, ``n_active`` (neurons not silenced, the core's
+        ``N - round(fraction N)``), ``rate_per_active`` (spikes per surviving neuron
+        per second), ``share_spiking`` (share of the survivors that spiked at least
+        once), ``est_err`` (mean ``|x - x_hat|`` per state).
+    """
+    N = result.N
+    steps = result.spike_steps
+    out = []
+    for i in range(len(bounds) - 1):
+        k0, k1 = _steps_of(sc, bounds[i]), min(result.steps, _steps_of(sc, bounds[i + 1]))
+        n_active = N - int(round(fractions[i] * N)) if N else 0
+        sel = (steps > k0) & (steps <= k1)
+        duration = (k1 - k0) * sc.dt
+        spiking = np.unique(result.spike_neurons[sel]).size
+        err = np.mean(np.abs(result.x[k0 + 1:k1 + 1] - result.x_hat[k0 + 1:k1 + 1]), axis=0)
+        out.append({"t0": float(bounds[i]), "t1": float(bounds[i + 1]), "n_active": n_active,
+                    "rate_per_active": float(np.sum(sel)) / (n_active * duration) if n_active and duration else None,
+                    "share_spiking": spiking / n_active if n_active else None,
+                    "est_err": err})
+    return out
+
+
+def compute_extras(extras, sc, result):
+    """Small per-experiment diagnostics named in a run spec's ``extras``.
+
+    Parameters
+    ----------
+    extras : dict
+        ``windows`` (list of ``[t0, t1]``: mean active share, spiking runs),
+        ``outliers`` (list of times: :func:`outlier_response`),
+        ``phases`` (``{"bounds": [...], "fractions": [...]}``: :func:`phase_rates`,
+        spiking runs).
+    sc : Scenario
+        The scenario run.
+    result : SimulationResult
+        The run.
+
+    Returns
+    -------
+    dict
+    """
+    out = {}
+    if "windows" in extras and result.is_spiking:
+        out["active_windows"] = active_windows(result, sc, extras["windows"])
+    if "outliers" in extras:
+        out["outliers"] = outlier_response(result, sc, extras["outliers"])
+    if "phases" in extras and result.is_spiking:
+        ph = extras["phases"]
+        out["phases"] = phase_rates(result, sc, ph["bounds"], ph["fractions"])
+    return out
