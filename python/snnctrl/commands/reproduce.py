@@ -63,6 +63,11 @@ class _Progress:
         if self.bar is not None:
             self.bar.close()
 
+    def abort(self):
+        if self.bar is not None and self.bar.shown:
+            self.bar.stream.write("\n")
+            self.bar.stream.flush()
+
 
 def _split(text):
     return None if text is None else [x.strip() for x in text.split(",") if x.strip()]
@@ -113,7 +118,7 @@ def run(args):
     try:
         outcome = execute(specs, args.out, workers=args.workers, dask_address=args.dask, progress=bar)
     except Interrupted as exc:
-        bar.close()
+        bar.abort()
         print(f"snnctrl reproduce: interrupted; {exc.done} of {exc.total} runs are finished and kept in "
               f"{args.out}/runs. Rerun the same command to continue.", file=sys.stderr)
         return 130

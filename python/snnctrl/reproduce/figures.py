@@ -244,7 +244,7 @@ def network_size_figure(case, curves, claims=None):
     ax.set_yscale("log")
     ax.set_xlabel("number of neurons N")
     ax.set_ylabel("overall averaged error")
-    ax.set_title(f"{case}: averaged error after t_avg vs N (dashed: LQR-MSIF; dash-dot: smallest working N)")
+    ax.set_title(f"{case}: averaged error after t_avg vs N")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
@@ -360,6 +360,7 @@ def silencing_timeseries_figure(scenario, silenced, intact, times, fractions, ti
     edges = np.arange(0, T + bin_s, bin_s)
     N = silenced.N
     fig, (a, b) = plt.subplots(2, 1, figsize=(9, 5.2), sharex=True)
+    floors = []
     for r, lab, col, frac in ((intact, "intact", "0.5", [0.0] * len(times)), (silenced, "silenced", "k", fractions)):
         ts = r.spike_steps * scenario.dt
         counts, _ = np.histogram(ts, edges)
@@ -370,7 +371,11 @@ def silencing_timeseries_figure(scenario, silenced, intact, times, fractions, ti
         n_act = N - np.round(off * N)
         a.step(mid, counts / (n_act * bin_s), where="mid", color=col, label=lab)
         err = np.linalg.norm(r.x - r.x_hat, axis=1)
-        b.plot(r.t, err, color=col, lw=0.8, label=lab)
+        b.plot(r.t[1:], err[1:], color=col, lw=0.8, label=lab)
+        floors.append(np.percentile(err[1:], 1) if err.size > 2 else np.nan)
+    floor = np.nanmin(floors) if np.any(np.isfinite(floors)) else np.nan
+    if np.isfinite(floor) and floor > 0:
+        b.set_ylim(bottom=0.5 * floor)
     for t, f in zip(times, fractions):
         for ax in (a, b):
             ax.axvline(t, color="tab:red", lw=0.8)

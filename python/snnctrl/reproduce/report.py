@@ -904,7 +904,8 @@ class ReportBuilder:
                 if case == "workbench" else None
             self.fig(F.network_size_figure(case, curves, claims), f"network_size_{case}.png",
                      f"Fig. 9 ({case}): overall averaged error vs N, mean (line), median (dotted) and 95 % "
-                     f"interval (band) over {len(self.seeds)} seeds.")
+                     f"interval (band) over {len(self.seeds)} seeds; dashed horizontal: LQR-MSIF, dash-dot "
+                     f"vertical: smallest working N of each family.")
 
     def section_firing_rule(self):
         """Experiment 5: the (mu, nu) map of Fig. 5."""
