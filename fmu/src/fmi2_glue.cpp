@@ -1,16 +1,15 @@
-// FMI 2.0 co-simulation: the C API and its state machine around the model adapter.
-// Every exported function catches everything; errors are logged through the importer's
-// logger and returned as fmi2Error (fmi2Discard where FMI 2 asks for it). The library
-// exports the fmi2* functions only (version script fmi2.map, hidden visibility).
-#include <cmath>
-#include <cstdio>
-#include <cstring>
+// FMI 2.0 co-simulation: the C API around the shared instance and its state machine
+// (glue_common.hpp, glue_state.hpp). Every exported function catches everything; errors
+// are logged through the importer's logger and returned as fmi2Error (fmi2Discard where
+// FMI 2 asks for it). The library exports the fmi2* functions only (version script
+// fmi2.map, hidden visibility).
+#include <cstdint>
 #include <limits>
-#include <new>
 #include <string>
 
 #include "fmi2Functions.h"
 #include "glue_common.hpp"
+#include "glue_state.hpp"
 
 #ifndef SNNCTRL_FMU_KIND
 #error "SNNCTRL_FMU_KIND must be \"controller\" or \"plant\""
@@ -41,58 +40,111 @@ void log_without_instance(const fmi2CallbackFunctions* f, fmi2String name, const
               escape_percent(msg).c_str());
 }
 
-Fmi2Instance* as_instance(fmi2Component c) {
-  auto* inst = static_cast<Fmi2Instance*>(c);
-  if (!inst || inst->magic != Instance::kMagic) return nullptr;
-  return inst;
-}
+Fmi2Instance* as_instance(fmi2Component c) { return checked_instance<Fmi2Instance>(c); }
 
-// Runs body(inst); turns every exception into a logged fmi2Error (and the Error phase).
 template <class Body>
 fmi2Status guarded(fmi2Component c, const char* function, Body&& body) {
+  return guard(as_instance(c), function, body) ? fmi2OK : fmi2Error;
+}
+
+fmi2Status unsupported(fmi2Component c, const char* function, const char* why) {
+  return guarded(c, function, [&](Instance&) { throw ModelError(why); });
+}
+
+// Status queries the FMU has no answer to: fmi2Discard and a warning (FMI 2.0, 4.2.3);
+// fmi2Error for an invalid instance.
+fmi2Status discard(fmi2Component c, const char* message) {
   Fmi2Instance* inst = as_instance(c);
   if (!inst) return fmi2Error;
-  try {
-    inst->debug(function);
-    return body(*inst);
-  } catch (const std::exception& e) {
-    inst->fail(function, e.what());
-  } catch (...) {
-    inst->fail(function, "unknown error");
-  }
-  return fmi2Error;
-}
-
-const Variable& real_var(Instance& inst, fmi2ValueReference vr, std::size_t& index) {
-  auto it = inst.scalars.find(vr);
-  if (it == inst.scalars.end() || it->second.first->type != VarType::Float64)
-    throw ModelError("no Real variable has value reference " + std::to_string(vr));
-  index = it->second.second;
-  return *it->second.first;
-}
-
-const Variable& int_var(Instance& inst, fmi2ValueReference vr, std::size_t& index) {
-  auto it = inst.scalars.find(vr);
-  if (it == inst.scalars.end() || it->second.first->type == VarType::Float64)
-    throw ModelError("no Integer variable has value reference " + std::to_string(vr));
-  index = it->second.second;
-  return *it->second.first;
+  inst->log(LogLevel::Warning, "logStatusWarning", message);
+  return fmi2Discard;
 }
 
 void check_arrays(std::size_t nvr, const void* vr, const void* value) {
   if (nvr > 0 && (!vr || !value)) throw ModelError("null value reference or value array");
 }
 
-const std::initializer_list<Phase> kReadable = {Phase::InitializationMode, Phase::StepComplete, Phase::Terminated,
-                                                Phase::Error};
-const std::initializer_list<Phase> kWritable = {Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete};
-const std::initializer_list<Phase> kStateAccess = {Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete,
-                                                   Phase::Terminated};
+// The FMI 2 types the FMU has: Real (the Float64 variables) and Integer (Int32, and the
+// UInt64 seed within 0 .. 2^31-1), on the model's accessors.
+template <class T>
+struct Scalar;
 
-StateBlob* as_state(fmi2FMUstate s) {
-  auto* b = static_cast<StateBlob*>(s);
-  if (!b || b->magic != StateBlob::kMagic) throw ModelError("invalid FMU state pointer");
-  return b;
+template <>
+struct Scalar<fmi2Real> {
+  static constexpr const char* name = "Real";
+  static bool holds(VarType t) { return t == VarType::Float64; }
+  static fmi2Real get(Model& m, const Variable& v, std::size_t i) { return m.get_float(v, i); }
+  static void set(Model& m, const Variable& v, std::size_t i, fmi2Real x) { m.set_float(v, i, x); }
+};
+
+template <>
+struct Scalar<fmi2Integer> {
+  static constexpr const char* name = "Integer";
+  static bool holds(VarType t) { return t != VarType::Float64; }
+  static fmi2Integer get(Model& m, const Variable& v, std::size_t i) {
+    if (v.type != VarType::UInt64) return static_cast<fmi2Integer>(m.get_int(v, i));
+    const std::uint64_t x = m.get_uint(v, i);
+    if (x > static_cast<std::uint64_t>(std::numeric_limits<fmi2Integer>::max()))
+      throw ModelError(v.name + " = " + std::to_string(x) + " does not fit an fmi2Integer");
+    return static_cast<fmi2Integer>(x);
+  }
+  static void set(Model& m, const Variable& v, std::size_t i, fmi2Integer x) {
+    if (v.type != VarType::UInt64) {
+      m.set_int(v, i, x);
+      return;
+    }
+    if (x < 0) throw ModelError(v.name + ": must be >= 0, got " + std::to_string(x));
+    m.set_uint(v, i, static_cast<std::uint64_t>(x));
+  }
+};
+
+// The variable and element behind a scalar value reference of type T.
+template <class T>
+const Variable& scalar(const Instance& inst, fmi2ValueReference vr, std::size_t& index) {
+  auto it = inst.scalars.find(vr);
+  if (it == inst.scalars.end() || !Scalar<T>::holds(it->second.first->type)) throw no_variable(Scalar<T>::name, vr);
+  index = it->second.second;
+  return *it->second.first;
+}
+
+template <class T>
+fmi2Status get_values(fmi2Component c, const char* function, const fmi2ValueReference vr[], size_t nvr, T value[]) {
+  return guarded(c, function, [&](Instance& inst) {
+    inst.require(kReadable);
+    check_arrays(nvr, vr, value);
+    for (size_t k = 0; k < nvr; ++k) {
+      std::size_t i = 0;
+      const Variable& v = scalar<T>(inst, vr[k], i);
+      inst.prepare_read(v);
+      value[k] = Scalar<T>::get(*inst.model, v, i);
+    }
+  });
+}
+
+template <class T>
+fmi2Status set_values(fmi2Component c, const char* function, const fmi2ValueReference vr[], size_t nvr,
+                      const T value[]) {
+  return guarded(c, function, [&](Instance& inst) {
+    inst.require(kWritable);
+    check_arrays(nvr, vr, value);
+    for (size_t k = 0; k < nvr; ++k) {
+      std::size_t i = 0;
+      const Variable& v = scalar<T>(inst, vr[k], i);
+      inst.prepare_write(v, i);
+      Scalar<T>::set(*inst.model, v, i, value[k]);
+    }
+    inst.after_write();
+  });
+}
+
+// Boolean and String: the FMU has no such variables.
+fmi2Status no_such_type(fmi2Component c, const char* function, const char* type, bool write,
+                        const fmi2ValueReference vr[], size_t nvr, const void* value) {
+  return guarded(c, function, [&](Instance& inst) {
+    inst.require(write ? kWritable : kReadable);
+    check_arrays(nvr, vr, value);
+    if (nvr > 0) throw no_variable(type, vr[0]);
+  });
 }
 
 }  // namespace
@@ -105,28 +157,7 @@ const char* fmi2GetVersion(void) { return fmi2Version; }
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[]) {
   return guarded(c, "fmi2SetDebugLogging", [&](Instance& inst) {
-    static const char* known[] = {"logStatusError", "logStatusWarning", "logCalls"};
-    if (nCategories > 0 && !categories) throw ModelError("null categories array");
-    std::set<std::string> chosen;
-    if (nCategories == 0) {
-      chosen.insert(std::begin(known), std::end(known));
-    } else {
-      for (size_t i = 0; i < nCategories; ++i) {
-        const std::string cat = categories[i] ? categories[i] : "";
-        bool ok = false;
-        for (const char* k : known) ok = ok || cat == k;
-        if (!ok) throw ModelError("unknown log category '" + cat + "' (known: logStatusError, logStatusWarning, logCalls)");
-        chosen.insert(cat);
-      }
-    }
-    inst.debug_logging = loggingOn != fmi2False;
-    for (const auto& cat : chosen) {
-      if (loggingOn)
-        inst.debug_categories.insert(cat);
-      else
-        inst.debug_categories.erase(cat);
-    }
-    return fmi2OK;
+    inst.set_debug_logging(loggingOn != fmi2False, nCategories, categories);
   });
 }
 
@@ -137,53 +168,19 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
   Fmi2Instance* inst = nullptr;
   try {
     if (!functions) return nullptr;
-    if (!instanceName || !*instanceName) {
-      log_without_instance(functions, instanceName, "fmi2Instantiate: instanceName must be a non-empty string");
-      return nullptr;
-    }
-    if (fmuType != fmi2CoSimulation) {
-      log_without_instance(functions, instanceName,
-                           "fmi2Instantiate: this FMU supports co-simulation only (fmuType fmi2CoSimulation)");
-      return nullptr;
-    }
-    if (!fmuGUID || !fmuResourceLocation) {
-      log_without_instance(functions, instanceName, "fmi2Instantiate: fmuGUID and fmuResourceLocation are required");
-      return nullptr;
-    }
-    Resources res = load_resources(fmuResourceLocation);
-    const std::string guid = res.get("guid");
-    if (guid != fmuGUID) {
-      log_without_instance(functions, instanceName,
-                           std::string("fmi2Instantiate: GUID mismatch: modelDescription.xml says ") + fmuGUID +
-                               ", resources/fmu.txt says " + guid);
-      return nullptr;
-    }
-    if (res.get("kind") != SNNCTRL_FMU_KIND) {
-      log_without_instance(functions, instanceName,
-                           "fmi2Instantiate: the resources describe a " + res.get("kind") + " FMU, this binary is the " +
-                               SNNCTRL_FMU_KIND);
-      return nullptr;
-    }
-    if (res.get("fmi") != "2") {
-      log_without_instance(functions, instanceName, "fmi2Instantiate: the resources are for FMI " + res.get("fmi"));
-      return nullptr;
-    }
+    if (!instanceName || !*instanceName) throw ModelError("instanceName must be a non-empty string");
+    if (fmuType != fmi2CoSimulation)
+      throw ModelError("this FMU supports co-simulation only (fmuType fmi2CoSimulation)");
+    if (!fmuGUID || !fmuResourceLocation) throw ModelError("fmuGUID and fmuResourceLocation are required");
     inst = new Fmi2Instance();
     inst->callbacks = *functions;
-    inst->name = instanceName;
-    inst->guid = guid;
-    inst->debug_logging = loggingOn != fmi2False;
-    if (inst->debug_logging) inst->debug_categories = {"logStatusError", "logStatusWarning", "logCalls"};
     inst->sink = [inst](LogLevel level, const char* category, const std::string& msg) {
       const fmi2CallbackFunctions& f = inst->callbacks;
       if (!f.logger) return;
       const fmi2Status st = level == LogLevel::Error ? fmi2Error : level == LogLevel::Warning ? fmi2Warning : fmi2OK;
       f.logger(f.componentEnvironment, inst->name.c_str(), st, category, "%s", escape_percent(msg).c_str());
     };
-    inst->resources = std::move(res);
-    inst->model = std::string(SNNCTRL_FMU_KIND) == "controller" ? make_controller_model(inst->resources)
-                                                                 : make_plant_model(inst->resources);
-    inst->index_variables();
+    inst->open(instanceName, fmuGUID, "GUID", fmuResourceLocation, SNNCTRL_FMU_KIND, "2", loggingOn != fmi2False);
     inst->debug("fmi2Instantiate");
     return inst;
   } catch (const std::exception& e) {
@@ -195,334 +192,147 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
   return nullptr;
 }
 
-void fmi2FreeInstance(fmi2Component c) {
-  Fmi2Instance* inst = as_instance(c);
-  if (!inst) return;
-  try {
-    inst->debug("fmi2FreeInstance");
-  } catch (...) {
-  }
-  inst->magic = 0;
-  delete inst;
-}
+void fmi2FreeInstance(fmi2Component c) { free_instance(as_instance(c), "fmi2FreeInstance"); }
 
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
-  (void)toleranceDefined;
-  (void)tolerance;
+  (void)toleranceDefined, (void)tolerance;
   return guarded(c, "fmi2SetupExperiment", [&](Instance& inst) {
-    require_phase(inst, "fmi2SetupExperiment", {Phase::Instantiated});
-    if (!std::isfinite(startTime)) throw ModelError("startTime must be finite");
-    if (stopTimeDefined && !(stopTime >= startTime)) throw ModelError("stopTime must not lie before startTime");
-    inst.start_time = startTime;
-    return fmi2OK;
+    inst.setup_experiment(startTime, stopTimeDefined != fmi2False, stopTime);
   });
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
-  return guarded(c, "fmi2EnterInitializationMode", [&](Instance& inst) {
-    require_phase(inst, "fmi2EnterInitializationMode", {Phase::Instantiated});
-    inst.phase = Phase::InitializationMode;
-    return fmi2OK;
-  });
+  return guarded(c, "fmi2EnterInitializationMode", [](Instance& inst) { inst.enter_initialization_mode(); });
 }
 
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
-  return guarded(c, "fmi2ExitInitializationMode", [&](Instance& inst) {
-    require_phase(inst, "fmi2ExitInitializationMode", {Phase::InitializationMode});
-    if (!inst.model->built()) inst.model->build();
-    inst.phase = Phase::StepComplete;
-    return fmi2OK;
-  });
+  return guarded(c, "fmi2ExitInitializationMode", [](Instance& inst) { inst.exit_initialization_mode(); });
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
-  return guarded(c, "fmi2Terminate", [&](Instance& inst) {
-    require_phase(inst, "fmi2Terminate", {Phase::StepComplete});
-    inst.phase = Phase::Terminated;
-    return fmi2OK;
-  });
+  return guarded(c, "fmi2Terminate", [](Instance& inst) { inst.terminate(); });
 }
 
 fmi2Status fmi2Reset(fmi2Component c) {
-  return guarded(c, "fmi2Reset", [&](Instance& inst) {
-    inst.model->reset();
-    inst.start_time = 0;
-    inst.phase = Phase::Instantiated;
-    return fmi2OK;
-  });
+  return guarded(c, "fmi2Reset", [](Instance& inst) { inst.reset(); });
 }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
-  return guarded(c, "fmi2GetReal", [&](Instance& inst) {
-    require_phase(inst, "fmi2GetReal", kReadable);
-    check_arrays(nvr, vr, value);
-    for (size_t k = 0; k < nvr; ++k) {
-      std::size_t i = 0;
-      const Variable& v = real_var(inst, vr[k], i);
-      inst.prepare_read(v);
-      value[k] = inst.model->get_float(v, i);
-    }
-    return fmi2OK;
-  });
+  return get_values(c, "fmi2GetReal", vr, nvr, value);
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
-  return guarded(c, "fmi2GetInteger", [&](Instance& inst) {
-    require_phase(inst, "fmi2GetInteger", kReadable);
-    check_arrays(nvr, vr, value);
-    for (size_t k = 0; k < nvr; ++k) {
-      std::size_t i = 0;
-      const Variable& v = int_var(inst, vr[k], i);
-      inst.prepare_read(v);
-      if (v.type == VarType::UInt64) {
-        const std::uint64_t x = inst.model->get_uint(v, i);
-        if (x > static_cast<std::uint64_t>(std::numeric_limits<fmi2Integer>::max()))
-          throw ModelError(v.name + " = " + std::to_string(x) + " does not fit an fmi2Integer");
-        value[k] = static_cast<fmi2Integer>(x);
-      } else {
-        value[k] = static_cast<fmi2Integer>(inst.model->get_int(v, i));
-      }
-    }
-    return fmi2OK;
-  });
+  return get_values(c, "fmi2GetInteger", vr, nvr, value);
 }
 
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
-  return guarded(c, "fmi2GetBoolean", [&](Instance& inst) {
-    require_phase(inst, "fmi2GetBoolean", kReadable);
-    check_arrays(nvr, vr, value);
-    if (nvr > 0) throw ModelError("no Boolean variable has value reference " + std::to_string(vr[0]));
-    return fmi2OK;
-  });
+  return no_such_type(c, "fmi2GetBoolean", "Boolean", false, vr, nvr, value);
 }
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
-  return guarded(c, "fmi2GetString", [&](Instance& inst) {
-    require_phase(inst, "fmi2GetString", kReadable);
-    check_arrays(nvr, vr, value);
-    if (nvr > 0) throw ModelError("no String variable has value reference " + std::to_string(vr[0]));
-    return fmi2OK;
-  });
+  return no_such_type(c, "fmi2GetString", "String", false, vr, nvr, value);
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
-  return guarded(c, "fmi2SetReal", [&](Instance& inst) {
-    require_phase(inst, "fmi2SetReal", kWritable);
-    check_arrays(nvr, vr, value);
-    for (size_t k = 0; k < nvr; ++k) {
-      std::size_t i = 0;
-      const Variable& v = real_var(inst, vr[k], i);
-      inst.prepare_write(v, i);
-      inst.model->set_float(v, i, value[k]);
-    }
-    inst.after_write();
-    return fmi2OK;
-  });
+  return set_values(c, "fmi2SetReal", vr, nvr, value);
 }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
-  return guarded(c, "fmi2SetInteger", [&](Instance& inst) {
-    require_phase(inst, "fmi2SetInteger", kWritable);
-    check_arrays(nvr, vr, value);
-    for (size_t k = 0; k < nvr; ++k) {
-      std::size_t i = 0;
-      const Variable& v = int_var(inst, vr[k], i);
-      inst.prepare_write(v, i);
-      if (v.type == VarType::UInt64) {
-        if (value[k] < 0) throw ModelError(v.name + ": must be >= 0, got " + std::to_string(value[k]));
-        inst.model->set_uint(v, i, static_cast<std::uint64_t>(value[k]));
-      } else {
-        inst.model->set_int(v, i, value[k]);
-      }
-    }
-    inst.after_write();
-    return fmi2OK;
-  });
+  return set_values(c, "fmi2SetInteger", vr, nvr, value);
 }
 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
-  return guarded(c, "fmi2SetBoolean", [&](Instance& inst) {
-    require_phase(inst, "fmi2SetBoolean", kWritable);
-    check_arrays(nvr, vr, value);
-    if (nvr > 0) throw ModelError("no Boolean variable has value reference " + std::to_string(vr[0]));
-    return fmi2OK;
-  });
+  return no_such_type(c, "fmi2SetBoolean", "Boolean", true, vr, nvr, value);
 }
 
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
-  return guarded(c, "fmi2SetString", [&](Instance& inst) {
-    require_phase(inst, "fmi2SetString", kWritable);
-    check_arrays(nvr, vr, value);
-    if (nvr > 0) throw ModelError("no String variable has value reference " + std::to_string(vr[0]));
-    return fmi2OK;
-  });
+  return no_such_type(c, "fmi2SetString", "String", true, vr, nvr, value);
 }
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate* FMUstate) {
-  return guarded(c, "fmi2GetFMUstate", [&](Instance& inst) {
-    require_phase(inst, "fmi2GetFMUstate", kStateAccess);
-    if (!FMUstate) throw ModelError("null FMUstate pointer");
-    std::string bytes = inst.save_state();
-    if (*FMUstate) {
-      as_state(*FMUstate)->bytes = std::move(bytes);  // reuse the importer's state
-    } else {
-      auto* b = new StateBlob();
-      b->bytes = std::move(bytes);
-      *FMUstate = b;
-    }
-    return fmi2OK;
-  });
+  return guarded(c, "fmi2GetFMUstate", [&](Instance& inst) { get_fmu_state(inst, FMUstate, "FMUstate"); });
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
-  return guarded(c, "fmi2SetFMUstate", [&](Instance& inst) {
-    require_phase(inst, "fmi2SetFMUstate", {Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete,
-                                            Phase::Terminated, Phase::Error});
-    inst.load_state(as_state(FMUstate)->bytes);
-    return fmi2OK;
-  });
+  return guarded(c, "fmi2SetFMUstate", [&](Instance& inst) { set_fmu_state(inst, FMUstate); });
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate* FMUstate) {
-  return guarded(c, "fmi2FreeFMUstate", [&](Instance&) {
-    if (!FMUstate) throw ModelError("null FMUstate pointer");
-    if (!*FMUstate) return fmi2OK;
-    StateBlob* b = as_state(*FMUstate);
-    b->magic = 0;
-    delete b;
-    *FMUstate = nullptr;
-    return fmi2OK;
-  });
+  return guarded(c, "fmi2FreeFMUstate", [&](Instance&) { free_fmu_state(FMUstate, "FMUstate"); });
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t* size) {
-  return guarded(c, "fmi2SerializedFMUstateSize", [&](Instance&) {
-    if (!size) throw ModelError("null size pointer");
-    *size = as_state(FMUstate)->bytes.size();
-    return fmi2OK;
-  });
+  return guarded(c, "fmi2SerializedFMUstateSize", [&](Instance&) { serialized_state_size(FMUstate, size); });
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size) {
-  return guarded(c, "fmi2SerializeFMUstate", [&](Instance&) {
-    const StateBlob* b = as_state(FMUstate);
-    if (!serializedState) throw ModelError("null buffer");
-    if (size < b->bytes.size())
-      throw ModelError("buffer of " + std::to_string(size) + " bytes is too small (need " +
-                       std::to_string(b->bytes.size()) + ")");
-    std::memcpy(serializedState, b->bytes.data(), b->bytes.size());
-    return fmi2OK;
-  });
+  return guarded(c, "fmi2SerializeFMUstate", [&](Instance&) { serialize_state(FMUstate, serializedState, size); });
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
                                    fmi2FMUstate* FMUstate) {
-  return guarded(c, "fmi2DeSerializeFMUstate", [&](Instance& inst) {
-    if (!FMUstate || (size > 0 && !serializedState)) throw ModelError("null pointer");
-    std::string bytes(serializedState, serializedState + size);
-    inst.check_state(bytes);
-    if (*FMUstate) {
-      as_state(*FMUstate)->bytes = std::move(bytes);
-    } else {
-      auto* b = new StateBlob();
-      b->bytes = std::move(bytes);
-      *FMUstate = b;
-    }
-    return fmi2OK;
-  });
+  return guarded(c, "fmi2DeSerializeFMUstate",
+                 [&](Instance& inst) { deserialize_state(inst, serializedState, size, FMUstate); });
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
                                         const fmi2ValueReference vKnown_ref[], size_t nKnown,
                                         const fmi2Real dvKnown[], fmi2Real dvUnknown[]) {
   (void)vUnknown_ref, (void)nUnknown, (void)vKnown_ref, (void)nKnown, (void)dvKnown, (void)dvUnknown;
-  return guarded(c, "fmi2GetDirectionalDerivative", [&](Instance&) -> fmi2Status {
-    throw ModelError("not provided (providesDirectionalDerivative=false)");
-  });
+  return unsupported(c, "fmi2GetDirectionalDerivative", "not provided (providesDirectionalDerivative=false)");
 }
 
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[]) {
   (void)vr, (void)nvr, (void)order, (void)value;
-  return guarded(c, "fmi2SetRealInputDerivatives", [&](Instance&) -> fmi2Status {
-    throw ModelError("not supported (canInterpolateInputs=false)");
-  });
+  return unsupported(c, "fmi2SetRealInputDerivatives", "not supported (canInterpolateInputs=false)");
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                         const fmi2Integer order[], fmi2Real value[]) {
   (void)vr, (void)nvr, (void)order, (void)value;
-  return guarded(c, "fmi2GetRealOutputDerivatives", [&](Instance&) -> fmi2Status {
-    throw ModelError("not supported (maxOutputDerivativeOrder=0)");
-  });
+  return unsupported(c, "fmi2GetRealOutputDerivatives", "not supported (maxOutputDerivativeOrder=0)");
 }
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
   (void)noSetFMUStatePriorToCurrentPoint;
-  return guarded(c, "fmi2DoStep", [&](Instance& inst) {
-    require_phase(inst, "fmi2DoStep", {Phase::StepComplete});
-    const long m = inst.substeps(currentCommunicationPoint, communicationStepSize);
-    inst.model->step(m);
-    return fmi2OK;
-  });
+  return guarded(c, "fmi2DoStep",
+                 [&](Instance& inst) { inst.do_step(currentCommunicationPoint, communicationStepSize); });
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c) {
-  return guarded(c, "fmi2CancelStep", [&](Instance&) -> fmi2Status {
-    throw ModelError("no step in progress (fmi2DoStep never returns fmi2Pending)");
-  });
+  return unsupported(c, "fmi2CancelStep", "no step in progress (fmi2DoStep never returns fmi2Pending)");
 }
 
-// Status queries: fmi2Discard where the information does not exist (FMI 2.0, 4.2.3).
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status* value) {
-  (void)s;
-  (void)value;
-  Fmi2Instance* inst = as_instance(c);
-  if (!inst) return fmi2Error;
-  inst->log(LogLevel::Warning, "logStatusWarning", "fmi2GetStatus: no status (fmi2DoStep never returns fmi2Pending)");
-  return fmi2Discard;
+  (void)s, (void)value;
+  return discard(c, "fmi2GetStatus: no status (fmi2DoStep never returns fmi2Pending)");
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real* value) {
-  Fmi2Instance* inst = as_instance(c);
-  if (!inst) return fmi2Error;
-  if (s != fmi2LastSuccessfulTime || !value || !inst->model->built()) {
-    inst->log(LogLevel::Warning, "logStatusWarning", "fmi2GetRealStatus: only fmi2LastSuccessfulTime after initialisation");
-    return fmi2Discard;
-  }
+  const Fmi2Instance* inst = as_instance(c);
+  if (!inst || s != fmi2LastSuccessfulTime || !value || !inst->model->built())
+    return discard(c, "fmi2GetRealStatus: only fmi2LastSuccessfulTime after initialisation");
   *value = inst->time();
   return fmi2OK;
 }
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer* value) {
-  (void)s;
-  (void)value;
-  Fmi2Instance* inst = as_instance(c);
-  if (!inst) return fmi2Error;
-  inst->log(LogLevel::Warning, "logStatusWarning", "fmi2GetIntegerStatus: no integer status");
-  return fmi2Discard;
+  (void)s, (void)value;
+  return discard(c, "fmi2GetIntegerStatus: no integer status");
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean* value) {
-  Fmi2Instance* inst = as_instance(c);
-  if (!inst) return fmi2Error;
-  if (s != fmi2Terminated || !value) {
-    inst->log(LogLevel::Warning, "logStatusWarning", "fmi2GetBooleanStatus: only fmi2Terminated");
-    return fmi2Discard;
-  }
+  if (!as_instance(c) || s != fmi2Terminated || !value) return discard(c, "fmi2GetBooleanStatus: only fmi2Terminated");
   *value = fmi2False;  // the FMU never asks to end the simulation
   return fmi2OK;
 }
 
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String* value) {
-  (void)s;
-  (void)value;
-  Fmi2Instance* inst = as_instance(c);
-  if (!inst) return fmi2Error;
-  inst->log(LogLevel::Warning, "logStatusWarning", "fmi2GetStringStatus: no pending status");
-  return fmi2Discard;
+  (void)s, (void)value;
+  return discard(c, "fmi2GetStringStatus: no pending status");
 }
 
 }  // extern "C"

@@ -1,16 +1,15 @@
-// FMI 3.0 co-simulation: the C API and its state machine around the model adapter, with
-// vectors and the scenario's matrices as array variables (row-major, as FMI 3 serialises
-// arrays). Every FMI 3.0 function is exported, because importers (fmpy among them) bind
-// them all; those of other interface types (model exchange, scheduled execution, event
-// mode, clocks, configuration mode) log why and return fmi3Error. Nothing but fmi3*
-// functions is exported (version script fmi3.map).
-#include <cmath>
-#include <cstring>
-#include <limits>
+// FMI 3.0 co-simulation: the C API around the shared instance and its state machine
+// (glue_common.hpp, glue_state.hpp), with vectors and the scenario's matrices as array
+// variables (row-major, as FMI 3 serialises arrays). Every FMI 3.0 function is exported,
+// because importers (fmpy among them) bind them all; those of other interface types
+// (model exchange, scheduled execution, event mode, clocks, configuration mode) log why
+// and return fmi3Error. Nothing but fmi3* functions is exported (version script fmi3.map).
+#include <cstdint>
 #include <string>
 
 #include "fmi3Functions.h"
 #include "glue_common.hpp"
+#include "glue_state.hpp"
 #include "value_references.hpp"
 
 #ifndef SNNCTRL_FMU_KIND
@@ -30,51 +29,15 @@ void log_without_instance(fmi3LogMessageCallback log, fmi3InstanceEnvironment en
   if (log) log(env, fmi3Error, "logStatusError", msg.c_str());
 }
 
-Fmi3Instance* as_instance(fmi3Instance c) {
-  auto* inst = static_cast<Fmi3Instance*>(c);
-  if (!inst || inst->magic != Instance::kMagic) return nullptr;
-  return inst;
-}
+Fmi3Instance* as_instance(fmi3Instance c) { return checked_instance<Fmi3Instance>(c); }
 
 template <class Body>
 fmi3Status guarded(fmi3Instance c, const char* function, Body&& body) {
-  Fmi3Instance* inst = as_instance(c);
-  if (!inst) return fmi3Error;
-  try {
-    inst->debug(function);
-    return body(*inst);
-  } catch (const std::exception& e) {
-    inst->fail(function, e.what());
-  } catch (...) {
-    inst->fail(function, "unknown error");
-  }
-  return fmi3Error;
+  return guard(as_instance(c), function, body) ? fmi3OK : fmi3Error;
 }
 
 fmi3Status unsupported(fmi3Instance c, const char* function, const char* why) {
-  return guarded(c, function, [&](Instance&) -> fmi3Status { throw ModelError(why); });
-}
-
-const std::initializer_list<Phase> kReadable = {Phase::InitializationMode, Phase::StepComplete, Phase::Terminated,
-                                                Phase::Error};
-const std::initializer_list<Phase> kWritable = {Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete};
-const std::initializer_list<Phase> kStateAccess = {Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete,
-                                                   Phase::Terminated};
-
-const char* type_name(VarType t) {
-  switch (t) {
-    case VarType::Float64: return "Float64";
-    case VarType::Int32: return "Int32";
-    case VarType::UInt64: return "UInt64";
-  }
-  return "?";
-}
-
-const Variable& array_var(Instance& inst, fmi3ValueReference vr, VarType type) {
-  auto it = inst.arrays.find(vr);
-  if (it == inst.arrays.end() || it->second->type != type)
-    throw ModelError(std::string("no ") + type_name(type) + " variable has value reference " + std::to_string(vr));
-  return *it->second;
+  return guarded(c, function, [&](Instance&) { throw ModelError(why); });
 }
 
 // FMI 3 lists array elements in row-major order; the model indexes column-major.
@@ -88,36 +51,103 @@ void check_arrays(std::size_t nvr, const void* vr, std::size_t nvalues, const vo
   if ((nvr > 0 && !vr) || (nvalues > 0 && !values)) throw ModelError("null value reference or value array");
 }
 
-// Walks the references, checking that nValues is the sum of their sizes.
-template <class Fn>
-void for_each_element(Instance& inst, const fmi3ValueReference vr[], size_t nvr, size_t nvalues, VarType type,
-                      Fn&& fn) {
+// nValues must be the sum of the listed variables' sizes.
+void check_room(std::size_t needed, std::size_t nvalues) {
+  if (needed > nvalues)
+    throw ModelError("nValues = " + std::to_string(nvalues) + " is less than the variables' total size");
+}
+
+void check_total(std::size_t total, std::size_t nvalues) {
+  if (total != nvalues)
+    throw ModelError("nValues = " + std::to_string(nvalues) + ", the variables hold " + std::to_string(total));
+}
+
+// The FMI 3 types the FMU has, on the model's accessors.
+template <class T>
+struct Array;
+
+template <>
+struct Array<fmi3Float64> {
+  static constexpr VarType type = VarType::Float64;
+  static constexpr const char* name = "Float64";
+  static fmi3Float64 get(Model& m, const Variable& v, std::size_t i) { return m.get_float(v, i); }
+  static void set(Model& m, const Variable& v, std::size_t i, fmi3Float64 x) { m.set_float(v, i, x); }
+};
+
+template <>
+struct Array<fmi3Int32> {
+  static constexpr VarType type = VarType::Int32;
+  static constexpr const char* name = "Int32";
+  static fmi3Int32 get(Model& m, const Variable& v, std::size_t i) { return static_cast<fmi3Int32>(m.get_int(v, i)); }
+  static void set(Model& m, const Variable& v, std::size_t i, fmi3Int32 x) { m.set_int(v, i, x); }
+};
+
+template <>
+struct Array<fmi3UInt64> {
+  static constexpr VarType type = VarType::UInt64;
+  static constexpr const char* name = "UInt64";
+  static fmi3UInt64 get(Model& m, const Variable& v, std::size_t i) { return m.get_uint(v, i); }
+  static void set(Model& m, const Variable& v, std::size_t i, fmi3UInt64 x) { m.set_uint(v, i, x); }
+};
+
+template <class T>
+const Variable& array_var(const Instance& inst, fmi3ValueReference vr) {
+  auto it = inst.arrays.find(vr);
+  if (it == inst.arrays.end() || it->second->type != Array<T>::type) throw no_variable(Array<T>::name, vr);
+  return *it->second;
+}
+
+// Walks the references of type T: fn(v, model index, position in the values array).
+template <class T, class Fn>
+void for_each_element(const Instance& inst, const fmi3ValueReference vr[], size_t nvr, size_t nvalues, Fn&& fn) {
   std::size_t pos = 0;
   for (size_t k = 0; k < nvr; ++k) {
-    const Variable& v = array_var(inst, vr[k], type);
-    if (pos + v.size() > nvalues)
-      throw ModelError("nValues = " + std::to_string(nvalues) + " is less than the variables' total size");
+    const Variable& v = array_var<T>(inst, vr[k]);
+    check_room(pos + v.size(), nvalues);
     for (std::size_t j = 0; j < v.size(); ++j) fn(v, model_index(v, j), pos + j);
     pos += v.size();
   }
-  if (pos != nvalues)
-    throw ModelError("nValues = " + std::to_string(nvalues) + ", the variables hold " + std::to_string(pos));
+  check_total(pos, nvalues);
 }
 
+// Int32 and UInt64 (Float64 has the independent variable too: fmi3GetFloat64).
 template <class T>
-fmi3Status no_such_type(fmi3Instance c, const char* function, const char* type, size_t nvr,
-                        const fmi3ValueReference vr[], bool write) {
+fmi3Status get_values(fmi3Instance c, const char* function, const fmi3ValueReference vr[], size_t nvr, T values[],
+                      size_t nValues) {
   return guarded(c, function, [&](Instance& inst) {
-    require_phase(inst, function, write ? kWritable : kReadable);
-    if (nvr > 0) throw ModelError(std::string("no ") + type + " variable has value reference " + std::to_string(vr[0]));
-    return fmi3OK;
+    inst.require(kReadable);
+    check_arrays(nvr, vr, nValues, values);
+    for_each_element<T>(inst, vr, nvr, nValues, [&](const Variable& v, std::size_t i, std::size_t p) {
+      inst.prepare_read(v);
+      values[p] = Array<T>::get(*inst.model, v, i);
+    });
   });
 }
 
-StateBlob* as_state(fmi3FMUState s) {
-  auto* b = static_cast<StateBlob*>(s);
-  if (!b || b->magic != StateBlob::kMagic) throw ModelError("invalid FMU state pointer");
-  return b;
+template <class T>
+fmi3Status set_values(fmi3Instance c, const char* function, const fmi3ValueReference vr[], size_t nvr,
+                      const T values[], size_t nValues) {
+  return guarded(c, function, [&](Instance& inst) {
+    inst.require(kWritable);
+    check_arrays(nvr, vr, nValues, values);
+    if constexpr (Array<T>::type == VarType::Float64)
+      for (size_t k = 0; k < nvr; ++k)
+        if (vr[k] == vr::time) throw ModelError("time is the independent variable and cannot be set");
+    for_each_element<T>(inst, vr, nvr, nValues, [&](const Variable& v, std::size_t i, std::size_t p) {
+      inst.prepare_write(v, i);
+      Array<T>::set(*inst.model, v, i, values[p]);
+    });
+    inst.after_write();
+  });
+}
+
+// The other types: the FMU has no such variables.
+fmi3Status no_such_type(fmi3Instance c, const char* function, const char* type, size_t nvr,
+                        const fmi3ValueReference vr[], bool write) {
+  return guarded(c, function, [&](Instance& inst) {
+    inst.require(write ? kWritable : kReadable);
+    if (nvr > 0) throw no_variable(type, vr[0]);
+  });
 }
 
 }  // namespace
@@ -128,30 +158,8 @@ const char* fmi3GetVersion(void) { return fmi3Version; }
 
 fmi3Status fmi3SetDebugLogging(fmi3Instance c, fmi3Boolean loggingOn, size_t nCategories,
                                const fmi3String categories[]) {
-  return guarded(c, "fmi3SetDebugLogging", [&](Instance& inst) {
-    static const char* known[] = {"logStatusError", "logStatusWarning", "logCalls"};
-    if (nCategories > 0 && !categories) throw ModelError("null categories array");
-    std::set<std::string> chosen;
-    if (nCategories == 0) {
-      chosen.insert(std::begin(known), std::end(known));
-    } else {
-      for (size_t i = 0; i < nCategories; ++i) {
-        const std::string cat = categories[i] ? categories[i] : "";
-        bool ok = false;
-        for (const char* k : known) ok = ok || cat == k;
-        if (!ok) throw ModelError("unknown log category '" + cat + "' (known: logStatusError, logStatusWarning, logCalls)");
-        chosen.insert(cat);
-      }
-    }
-    inst.debug_logging = loggingOn;
-    for (const auto& cat : chosen) {
-      if (loggingOn)
-        inst.debug_categories.insert(cat);
-      else
-        inst.debug_categories.erase(cat);
-    }
-    return fmi3OK;
-  });
+  return guarded(c, "fmi3SetDebugLogging",
+                 [&](Instance& inst) { inst.set_debug_logging(loggingOn, nCategories, categories); });
 }
 
 fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String instantiationToken,
@@ -187,39 +195,20 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                                          fmi3IntermediateUpdateCallback intermediateUpdate) {
   (void)visible, (void)earlyReturnAllowed, (void)requiredIntermediateVariables, (void)intermediateUpdate;
   Fmi3Instance* inst = nullptr;
-  auto refuse = [&](const std::string& why) {
-    log_without_instance(logMessage, instanceEnvironment, "fmi3InstantiateCoSimulation: " + why);
-    return nullptr;
-  };
   try {
-    if (!instanceName || !*instanceName) return refuse("instanceName must be a non-empty string");
-    if (!instantiationToken || !resourcePath) return refuse("instantiationToken and resourcePath are required");
-    if (eventModeUsed) return refuse("event mode is not supported (hasEventMode=false)");
-    if (nRequiredIntermediateVariables > 0) return refuse("intermediate updates are not supported");
-    Resources res = load_resources(resourcePath);
-    const std::string token = res.get("guid");
-    if (token != instantiationToken)
-      return refuse(std::string("instantiationToken mismatch: modelDescription.xml says ") + instantiationToken +
-                    ", resources/fmu.txt says " + token);
-    if (res.get("kind") != SNNCTRL_FMU_KIND)
-      return refuse("the resources describe a " + res.get("kind") + " FMU, this binary is the " + SNNCTRL_FMU_KIND);
-    if (res.get("fmi") != "3") return refuse("the resources are for FMI " + res.get("fmi"));
+    if (!instanceName || !*instanceName) throw ModelError("instanceName must be a non-empty string");
+    if (!instantiationToken || !resourcePath) throw ModelError("instantiationToken and resourcePath are required");
+    if (eventModeUsed) throw ModelError("event mode is not supported (hasEventMode=false)");
+    if (nRequiredIntermediateVariables > 0) throw ModelError("intermediate updates are not supported");
     inst = new Fmi3Instance();
     inst->environment = instanceEnvironment;
     inst->log_message = logMessage;
-    inst->name = instanceName;
-    inst->guid = token;
-    inst->debug_logging = loggingOn;
-    if (loggingOn) inst->debug_categories = {"logStatusError", "logStatusWarning", "logCalls"};
     inst->sink = [inst](LogLevel level, const char* category, const std::string& msg) {
       if (!inst->log_message) return;
       const fmi3Status st = level == LogLevel::Error ? fmi3Error : level == LogLevel::Warning ? fmi3Warning : fmi3OK;
       inst->log_message(inst->environment, st, category, msg.c_str());
     };
-    inst->resources = std::move(res);
-    inst->model = std::string(SNNCTRL_FMU_KIND) == "controller" ? make_controller_model(inst->resources)
-                                                                 : make_plant_model(inst->resources);
-    inst->index_variables();
+    inst->open(instanceName, instantiationToken, "instantiationToken", resourcePath, SNNCTRL_FMU_KIND, "3", loggingOn);
     inst->debug("fmi3InstantiateCoSimulation");
     return inst;
   } catch (const std::exception& e) {
@@ -231,37 +220,19 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
   return nullptr;
 }
 
-void fmi3FreeInstance(fmi3Instance c) {
-  Fmi3Instance* inst = as_instance(c);
-  if (!inst) return;
-  try {
-    inst->debug("fmi3FreeInstance");
-  } catch (...) {
-  }
-  inst->magic = 0;
-  delete inst;
-}
+void fmi3FreeInstance(fmi3Instance c) { free_instance(as_instance(c), "fmi3FreeInstance"); }
 
 fmi3Status fmi3EnterInitializationMode(fmi3Instance c, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
                                        fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime) {
   (void)toleranceDefined, (void)tolerance;
   return guarded(c, "fmi3EnterInitializationMode", [&](Instance& inst) {
-    require_phase(inst, "fmi3EnterInitializationMode", {Phase::Instantiated});
-    if (!std::isfinite(startTime)) throw ModelError("startTime must be finite");
-    if (stopTimeDefined && !(stopTime >= startTime)) throw ModelError("stopTime must not lie before startTime");
-    inst.start_time = startTime;
-    inst.phase = Phase::InitializationMode;
-    return fmi3OK;
+    inst.setup_experiment(startTime, stopTimeDefined, stopTime);
+    inst.enter_initialization_mode();
   });
 }
 
 fmi3Status fmi3ExitInitializationMode(fmi3Instance c) {
-  return guarded(c, "fmi3ExitInitializationMode", [&](Instance& inst) {
-    require_phase(inst, "fmi3ExitInitializationMode", {Phase::InitializationMode});
-    if (!inst.model->built()) inst.model->build();
-    inst.phase = Phase::StepComplete;  // step mode (no event mode)
-    return fmi3OK;
-  });
+  return guarded(c, "fmi3ExitInitializationMode", [](Instance& inst) { inst.exit_initialization_mode(); });
 }
 
 fmi3Status fmi3EnterEventMode(fmi3Instance c) {
@@ -269,127 +240,73 @@ fmi3Status fmi3EnterEventMode(fmi3Instance c) {
 }
 
 fmi3Status fmi3Terminate(fmi3Instance c) {
-  return guarded(c, "fmi3Terminate", [&](Instance& inst) {
-    require_phase(inst, "fmi3Terminate", {Phase::StepComplete});
-    inst.phase = Phase::Terminated;
-    return fmi3OK;
-  });
+  return guarded(c, "fmi3Terminate", [](Instance& inst) { inst.terminate(); });
 }
 
 fmi3Status fmi3Reset(fmi3Instance c) {
-  return guarded(c, "fmi3Reset", [&](Instance& inst) {
-    inst.model->reset();
-    inst.start_time = 0;
-    inst.phase = Phase::Instantiated;
-    return fmi3OK;
-  });
+  return guarded(c, "fmi3Reset", [](Instance& inst) { inst.reset(); });
 }
 
 // --- getters and setters ---------------------------------------------------------------
 fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 values[],
                           size_t nValues) {
   return guarded(c, "fmi3GetFloat64", [&](Instance& inst) {
-    require_phase(inst, "fmi3GetFloat64", kReadable);
+    inst.require(kReadable);
     check_arrays(nvr, vr, nValues, values);
-    // The independent variable may be listed among the others.
+    // for_each_element, but the independent variable may be listed among the others.
     std::size_t pos = 0;
     for (size_t k = 0; k < nvr; ++k) {
       if (vr[k] == vr::time) {
-        if (pos >= nValues) throw ModelError("nValues = " + std::to_string(nValues) + " is less than the variables' total size");
+        check_room(pos + 1, nValues);
         values[pos++] = inst.model->built() ? inst.time() : inst.start_time;
         continue;
       }
-      const Variable& v = array_var(inst, vr[k], VarType::Float64);
+      const Variable& v = array_var<fmi3Float64>(inst, vr[k]);
       inst.prepare_read(v);
-      if (pos + v.size() > nValues) throw ModelError("nValues = " + std::to_string(nValues) + " is less than the variables' total size");
-      for (std::size_t j = 0; j < v.size(); ++j) values[pos + j] = inst.model->get_float(v, model_index(v, j));
+      check_room(pos + v.size(), nValues);
+      for (std::size_t j = 0; j < v.size(); ++j)
+        values[pos + j] = Array<fmi3Float64>::get(*inst.model, v, model_index(v, j));
       pos += v.size();
     }
-    if (pos != nValues)
-      throw ModelError("nValues = " + std::to_string(nValues) + ", the variables hold " + std::to_string(pos));
-    return fmi3OK;
+    check_total(pos, nValues);
   });
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3Float64 values[],
                           size_t nValues) {
-  return guarded(c, "fmi3SetFloat64", [&](Instance& inst) {
-    require_phase(inst, "fmi3SetFloat64", kWritable);
-    check_arrays(nvr, vr, nValues, values);
-    for (size_t k = 0; k < nvr; ++k)
-      if (vr[k] == vr::time) throw ModelError("time is the independent variable and cannot be set");
-    for_each_element(inst, vr, nvr, nValues, VarType::Float64, [&](const Variable& v, std::size_t i, std::size_t p) {
-      inst.prepare_write(v, i);
-      inst.model->set_float(v, i, values[p]);
-    });
-    inst.after_write();
-    return fmi3OK;
-  });
+  return set_values(c, "fmi3SetFloat64", vr, nvr, values, nValues);
 }
 
 fmi3Status fmi3GetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Int32 values[],
                         size_t nValues) {
-  return guarded(c, "fmi3GetInt32", [&](Instance& inst) {
-    require_phase(inst, "fmi3GetInt32", kReadable);
-    check_arrays(nvr, vr, nValues, values);
-    for_each_element(inst, vr, nvr, nValues, VarType::Int32, [&](const Variable& v, std::size_t i, std::size_t p) {
-      inst.prepare_read(v);
-      values[p] = static_cast<fmi3Int32>(inst.model->get_int(v, i));
-    });
-    return fmi3OK;
-  });
+  return get_values(c, "fmi3GetInt32", vr, nvr, values, nValues);
 }
 
 fmi3Status fmi3SetInt32(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3Int32 values[],
                         size_t nValues) {
-  return guarded(c, "fmi3SetInt32", [&](Instance& inst) {
-    require_phase(inst, "fmi3SetInt32", kWritable);
-    check_arrays(nvr, vr, nValues, values);
-    for_each_element(inst, vr, nvr, nValues, VarType::Int32, [&](const Variable& v, std::size_t i, std::size_t p) {
-      inst.prepare_write(v, i);
-      inst.model->set_int(v, i, values[p]);
-    });
-    inst.after_write();
-    return fmi3OK;
-  });
+  return set_values(c, "fmi3SetInt32", vr, nvr, values, nValues);
 }
 
 fmi3Status fmi3GetUInt64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3UInt64 values[],
                          size_t nValues) {
-  return guarded(c, "fmi3GetUInt64", [&](Instance& inst) {
-    require_phase(inst, "fmi3GetUInt64", kReadable);
-    check_arrays(nvr, vr, nValues, values);
-    for_each_element(inst, vr, nvr, nValues, VarType::UInt64, [&](const Variable& v, std::size_t i, std::size_t p) {
-      values[p] = inst.model->get_uint(v, i);
-    });
-    return fmi3OK;
-  });
+  return get_values(c, "fmi3GetUInt64", vr, nvr, values, nValues);
 }
 
 fmi3Status fmi3SetUInt64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3UInt64 values[],
                          size_t nValues) {
-  return guarded(c, "fmi3SetUInt64", [&](Instance& inst) {
-    require_phase(inst, "fmi3SetUInt64", kWritable);
-    check_arrays(nvr, vr, nValues, values);
-    for_each_element(inst, vr, nvr, nValues, VarType::UInt64, [&](const Variable& v, std::size_t i, std::size_t p) {
-      inst.prepare_write(v, i);
-      inst.model->set_uint(v, i, values[p]);
-    });
-    inst.after_write();
-    return fmi3OK;
-  });
+  return set_values(c, "fmi3SetUInt64", vr, nvr, values, nValues);
 }
 
-#define SNNCTRL_NO_TYPE(Type, CType)                                                                           \
-  fmi3Status fmi3Get##Type(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, CType values[],         \
-                           size_t nValues) {                                                                   \
-    (void)values, (void)nValues;                                                                               \
-    return no_such_type<CType>(c, "fmi3Get" #Type, #Type, nvr, vr, false);                                     \
-  }                                                                                                            \
-  fmi3Status fmi3Set##Type(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const CType values[],   \
-                           size_t nValues) {                                                                   \
-    (void)values, (void)nValues;                                                                               \
-    return no_such_type<CType>(c, "fmi3Set" #Type, #Type, nvr, vr, true);                                      \
+#define SNNCTRL_NO_TYPE(Type, CType)                                                                        \
+  fmi3Status fmi3Get##Type(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, CType values[],       \
+                           size_t nValues) {                                                                \
+    (void)values, (void)nValues;                                                                            \
+    return no_such_type(c, "fmi3Get" #Type, #Type, nvr, vr, false);                                         \
+  }                                                                                                         \
+  fmi3Status fmi3Set##Type(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const CType values[], \
+                           size_t nValues) {                                                                \
+    (void)values, (void)nValues;                                                                            \
+    return no_such_type(c, "fmi3Set" #Type, #Type, nvr, vr, true);                                          \
   }
 
 SNNCTRL_NO_TYPE(Float32, fmi3Float32)
@@ -406,23 +323,23 @@ SNNCTRL_NO_TYPE(String, fmi3String)
 fmi3Status fmi3GetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, size_t valueSizes[],
                          fmi3Binary values[], size_t nValues) {
   (void)valueSizes, (void)values, (void)nValues;
-  return no_such_type<fmi3Binary>(c, "fmi3GetBinary", "Binary", nvr, vr, false);
+  return no_such_type(c, "fmi3GetBinary", "Binary", nvr, vr, false);
 }
 
 fmi3Status fmi3SetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const size_t valueSizes[],
                          const fmi3Binary values[], size_t nValues) {
   (void)valueSizes, (void)values, (void)nValues;
-  return no_such_type<fmi3Binary>(c, "fmi3SetBinary", "Binary", nvr, vr, true);
+  return no_such_type(c, "fmi3SetBinary", "Binary", nvr, vr, true);
 }
 
 fmi3Status fmi3GetClock(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3Clock values[]) {
   (void)values;
-  return no_such_type<fmi3Clock>(c, "fmi3GetClock", "Clock", nvr, vr, false);
+  return no_such_type(c, "fmi3GetClock", "Clock", nvr, vr, false);
 }
 
 fmi3Status fmi3SetClock(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3Clock values[]) {
   (void)values;
-  return no_such_type<fmi3Clock>(c, "fmi3SetClock", "Clock", nvr, vr, true);
+  return no_such_type(c, "fmi3SetClock", "Clock", nvr, vr, true);
 }
 
 // --- dependencies, derivatives, configuration and clocks: not provided -----------------
@@ -525,77 +442,29 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean* discreteStatesN
 
 // --- FMU state -------------------------------------------------------------------------
 fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState* FMUState) {
-  return guarded(c, "fmi3GetFMUState", [&](Instance& inst) {
-    require_phase(inst, "fmi3GetFMUState", kStateAccess);
-    if (!FMUState) throw ModelError("null FMUState pointer");
-    std::string bytes = inst.save_state();
-    if (*FMUState) {
-      as_state(*FMUState)->bytes = std::move(bytes);
-    } else {
-      auto* b = new StateBlob();
-      b->bytes = std::move(bytes);
-      *FMUState = b;
-    }
-    return fmi3OK;
-  });
+  return guarded(c, "fmi3GetFMUState", [&](Instance& inst) { get_fmu_state(inst, FMUState, "FMUState"); });
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState FMUState) {
-  return guarded(c, "fmi3SetFMUState", [&](Instance& inst) {
-    require_phase(inst, "fmi3SetFMUState", {Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete,
-                                            Phase::Terminated, Phase::Error});
-    inst.load_state(as_state(FMUState)->bytes);
-    return fmi3OK;
-  });
+  return guarded(c, "fmi3SetFMUState", [&](Instance& inst) { set_fmu_state(inst, FMUState); });
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance c, fmi3FMUState* FMUState) {
-  return guarded(c, "fmi3FreeFMUState", [&](Instance&) {
-    if (!FMUState) throw ModelError("null FMUState pointer");
-    if (!*FMUState) return fmi3OK;
-    StateBlob* b = as_state(*FMUState);
-    b->magic = 0;
-    delete b;
-    *FMUState = nullptr;
-    return fmi3OK;
-  });
+  return guarded(c, "fmi3FreeFMUState", [&](Instance&) { free_fmu_state(FMUState, "FMUState"); });
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance c, fmi3FMUState FMUState, size_t* size) {
-  return guarded(c, "fmi3SerializedFMUStateSize", [&](Instance&) {
-    if (!size) throw ModelError("null size pointer");
-    *size = as_state(FMUState)->bytes.size();
-    return fmi3OK;
-  });
+  return guarded(c, "fmi3SerializedFMUStateSize", [&](Instance&) { serialized_state_size(FMUState, size); });
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance c, fmi3FMUState FMUState, fmi3Byte serializedState[], size_t size) {
-  return guarded(c, "fmi3SerializeFMUState", [&](Instance&) {
-    const StateBlob* b = as_state(FMUState);
-    if (!serializedState) throw ModelError("null buffer");
-    if (size < b->bytes.size())
-      throw ModelError("buffer of " + std::to_string(size) + " bytes is too small (need " +
-                       std::to_string(b->bytes.size()) + ")");
-    std::memcpy(serializedState, b->bytes.data(), b->bytes.size());
-    return fmi3OK;
-  });
+  return guarded(c, "fmi3SerializeFMUState", [&](Instance&) { serialize_state(FMUState, serializedState, size); });
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte serializedState[], size_t size,
                                    fmi3FMUState* FMUState) {
-  return guarded(c, "fmi3DeserializeFMUState", [&](Instance& inst) {
-    if (!FMUState || (size > 0 && !serializedState)) throw ModelError("null pointer");
-    std::string bytes(reinterpret_cast<const char*>(serializedState), size);
-    inst.check_state(bytes);
-    if (*FMUState) {
-      as_state(*FMUState)->bytes = std::move(bytes);
-    } else {
-      auto* b = new StateBlob();
-      b->bytes = std::move(bytes);
-      *FMUState = b;
-    }
-    return fmi3OK;
-  });
+  return guarded(c, "fmi3DeserializeFMUState",
+                 [&](Instance& inst) { deserialize_state(inst, serializedState, size, FMUState); });
 }
 
 // --- model exchange and scheduled execution: not this FMU ---------------------------------
@@ -662,17 +531,15 @@ fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 currentCommunicationPoint, fmi
                       fmi3Boolean* terminateSimulation, fmi3Boolean* earlyReturn, fmi3Float64* lastSuccessfulTime) {
   (void)noSetFMUStatePriorToCurrentPoint;
   return guarded(c, "fmi3DoStep", [&](Instance& inst) {
-    require_phase(inst, "fmi3DoStep", {Phase::StepComplete});
+    inst.require({Phase::StepComplete});  // a call in the wrong state says so before the pointers
     if (!eventHandlingNeeded || !terminateSimulation || !earlyReturn || !lastSuccessfulTime)
       throw ModelError("null output pointer");
     *eventHandlingNeeded = fmi3False;
     *terminateSimulation = fmi3False;
     *earlyReturn = fmi3False;
     *lastSuccessfulTime = inst.time();
-    const long m = inst.substeps(currentCommunicationPoint, communicationStepSize);
-    inst.model->step(m);
+    inst.do_step(currentCommunicationPoint, communicationStepSize);
     *lastSuccessfulTime = inst.time();
-    return fmi3OK;
   });
 }
 

@@ -1,13 +1,23 @@
 #include "glue_common.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <sstream>
 
 namespace snnctrl::fmu {
 
 namespace {
-constexpr char kStateMagic[8] = {'S', 'N', 'N', 'F', 'M', 'U', 'S', '1'};
+const char* const kLogCategories[] = {"logStatusError", "logStatusWarning", "logCalls"};
 }
+
+const std::initializer_list<Phase> kReadable = {Phase::InitializationMode, Phase::StepComplete, Phase::Terminated,
+                                                Phase::Error};
+const std::initializer_list<Phase> kWritable = {Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete};
+const std::initializer_list<Phase> kStateAccess = {Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete,
+                                                   Phase::Terminated};
+const std::initializer_list<Phase> kAnyPhase = {Phase::Instantiated, Phase::InitializationMode, Phase::StepComplete,
+                                                Phase::Terminated, Phase::Error};
 
 const char* phase_name(Phase p) {
   switch (p) {
@@ -18,6 +28,87 @@ const char* phase_name(Phase p) {
     case Phase::Error: return "Error";
   }
   return "?";
+}
+
+ModelError no_variable(const std::string& type, unsigned vr) {
+  return ModelError("no " + type + " variable has value reference " + std::to_string(vr));
+}
+
+void Instance::open(const char* instance_name, const char* xml_guid, const char* guid_name,
+                    const char* resource_location, const std::string& kind, const std::string& fmi, bool logging_on) {
+  Resources res = load_resources(resource_location);
+  const std::string own_guid = res.get("guid");
+  if (own_guid != xml_guid)
+    throw ModelError(std::string(guid_name) + " mismatch: modelDescription.xml says " + xml_guid +
+                     ", resources/fmu.txt says " + own_guid);
+  if (res.get("kind") != kind)
+    throw ModelError("the resources describe a " + res.get("kind") + " FMU, this binary is the " + kind);
+  if (res.get("fmi") != fmi) throw ModelError("the resources are for FMI " + res.get("fmi"));
+  name = instance_name;
+  guid = own_guid;
+  debug_logging = logging_on;
+  if (logging_on) debug_categories = {std::begin(kLogCategories), std::end(kLogCategories)};
+  resources = std::move(res);
+  model = kind == "controller" ? make_controller_model(resources) : make_plant_model(resources);
+  index_variables();
+}
+
+void Instance::set_debug_logging(bool on, std::size_t n, const char* const categories[]) {
+  if (n > 0 && !categories) throw ModelError("null categories array");
+  std::set<std::string> chosen;
+  if (n == 0) chosen.insert(std::begin(kLogCategories), std::end(kLogCategories));
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string cat = categories[i] ? categories[i] : "";
+    if (std::find(std::begin(kLogCategories), std::end(kLogCategories), cat) == std::end(kLogCategories))
+      throw ModelError("unknown log category '" + cat + "' (known: logStatusError, logStatusWarning, logCalls)");
+    chosen.insert(cat);
+  }
+  debug_logging = on;
+  for (const auto& cat : chosen) {
+    if (on)
+      debug_categories.insert(cat);
+    else
+      debug_categories.erase(cat);
+  }
+}
+
+void Instance::require(std::initializer_list<Phase> allowed) const {
+  if (std::find(allowed.begin(), allowed.end(), phase) == allowed.end())
+    throw ModelError(std::string("not allowed in state ") + phase_name(phase));
+}
+
+void Instance::setup_experiment(double start, bool stop_defined, double stop) {
+  require({Phase::Instantiated});
+  if (!std::isfinite(start)) throw ModelError("startTime must be finite");
+  if (stop_defined && !(stop >= start)) throw ModelError("stopTime must not lie before startTime");
+  start_time = start;
+}
+
+void Instance::enter_initialization_mode() {
+  require({Phase::Instantiated});
+  phase = Phase::InitializationMode;
+}
+
+void Instance::exit_initialization_mode() {
+  require({Phase::InitializationMode});
+  if (!model->built()) model->build();
+  phase = Phase::StepComplete;  // FMI 3: step mode (no event mode)
+}
+
+void Instance::terminate() {
+  require({Phase::StepComplete});
+  phase = Phase::Terminated;
+}
+
+void Instance::reset() {
+  model->reset();
+  start_time = 0;
+  phase = Phase::Instantiated;
+}
+
+void Instance::do_step(double t, double h) {
+  require({Phase::StepComplete});
+  model->step(substeps(t, h));
 }
 
 void Instance::index_variables() {
@@ -52,23 +143,19 @@ void Instance::after_write() {
 
 long Instance::substeps(double t, double h) const {
   const double dt = model->dt();
+  std::ostringstream s;
+  s.precision(17);
   if (!std::isfinite(h) || !(h > 0)) {
-    std::ostringstream m;
-    m.precision(17);
-    m << "communicationStepSize " << h << " must be positive";
-    throw ModelError(m.str());
+    s << "communicationStepSize " << h << " must be positive";
+    throw ModelError(s.str());
   }
   const double m = std::round(h / dt);
   if (m < 1 || std::abs(h - m * dt) > 1e-6 * dt || m > 1e12) {
-    std::ostringstream s;
-    s.precision(17);
     s << "communicationStepSize " << h << " is not a multiple of the scenario's dt = " << dt;
     throw ModelError(s.str());
   }
   const double now = time();
   if (!std::isfinite(t) || std::abs(t - now) > 1e-6 * dt + 1e-12 * std::abs(now)) {
-    std::ostringstream s;
-    s.precision(17);
     s << "currentCommunicationPoint " << t << " differs from the FMU's time " << now
       << " (the FMU cannot step back or skip; restore an FMU state instead)";
     throw ModelError(s.str());
@@ -87,69 +174,6 @@ void Instance::debug(const std::string& message) const {
 void Instance::fail(const char* function, const std::string& what) {
   phase = Phase::Error;
   log(LogLevel::Error, "logStatusError", std::string(function) + ": " + what);
-}
-
-void require_phase(const Instance& inst, const char* function, std::initializer_list<Phase> allowed) {
-  for (Phase p : allowed)
-    if (inst.phase == p) return;
-  throw ModelError(std::string("not allowed in state ") + phase_name(inst.phase));
-  (void)function;
-}
-
-std::string Instance::save_state() const {
-  ByteWriter w;
-  for (char c : kStateMagic) w.raw(c);
-  w.raw(static_cast<std::int32_t>(1));
-  put_blob(w, guid);
-  w.raw(static_cast<char>(phase));
-  w.put(start_time);
-  ByteWriter mw;
-  model->save(mw);
-  put_blob(w, mw.bytes());
-  return w.bytes();
-}
-
-void Instance::check_state(const std::string& bytes) const {
-  ByteReader r(bytes.data(), bytes.size());
-  for (char c : kStateMagic) {
-    char got = 0;
-    r.raw(got);
-    if (got != c) throw ModelError("not an snnctrl FMU state");
-  }
-  std::int32_t format = 0;
-  r.raw(format);
-  if (format != 1) throw ModelError("unsupported FMU state format " + std::to_string(format));
-  const std::string g = get_blob(r);
-  if (g != guid) throw ModelError("the FMU state belongs to another FMU (GUID " + g + ")");
-  char p = 0;
-  r.raw(p);
-  if (p < 0 || p > static_cast<char>(Phase::Terminated)) throw ModelError("FMU state: invalid phase");
-}
-
-void Instance::load_state(const std::string& bytes) {
-  check_state(bytes);
-  ByteReader r(bytes.data(), bytes.size());
-  for (std::size_t i = 0; i < sizeof kStateMagic; ++i) {
-    char c;
-    r.raw(c);
-  }
-  std::int32_t format = 0;
-  r.raw(format);
-  get_blob(r);
-  char p = 0;
-  r.raw(p);
-  double t0 = 0;
-  r.get(t0);
-  const std::string mbytes = get_blob(r);
-  if (!r.done()) throw ModelError("FMU state: trailing bytes");
-  ByteReader mr(mbytes.data(), mbytes.size());
-  model->load(mr);
-  if (!mr.done()) throw ModelError("FMU state: trailing model bytes");
-  const Phase restored = static_cast<Phase>(p);
-  if ((restored == Phase::StepComplete || restored == Phase::Terminated) && !model->built())
-    throw ModelError("FMU state: initialised state without the model");
-  start_time = t0;
-  phase = restored;
 }
 
 }  // namespace snnctrl::fmu

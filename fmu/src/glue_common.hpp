@@ -1,10 +1,13 @@
 // The part of the FMI glue that FMI 2 and FMI 3 share: an instance (name, GUID, phase,
-// the model adapter), the lookup from value references to variables, the check that a
-// communication step is a whole number of internal steps, and the FMU-state byte format.
-// No fmi2*/fmi3* type appears here; fmi2_glue.cpp and fmi3_glue.cpp wrap it.
+// the model adapter) with its state machine, the lookup from value references to
+// variables, the check that a communication step is a whole number of internal steps,
+// and the guard that turns exceptions into a logged error. No fmi2*/fmi3* type appears
+// here; fmi2_glue.cpp and fmi3_glue.cpp wrap it in the C API.
 #pragma once
 #include <cstdint>
+#include <exception>
 #include <functional>
+#include <initializer_list>
 #include <memory>
 #include <set>
 #include <string>
@@ -19,6 +22,9 @@ namespace snnctrl::fmu {
 // discards a step, so stepInProgress, stepFailed and stepCanceled do not occur).
 enum class Phase : char { Instantiated = 0, InitializationMode = 1, StepComplete = 2, Terminated = 3, Error = 4 };
 const char* phase_name(Phase p);
+
+// Where values may be read and written and FMU states taken (FMI 2 and FMI 3 agree).
+extern const std::initializer_list<Phase> kReadable, kWritable, kStateAccess, kAnyPhase;
 
 enum class LogLevel { Debug, Warning, Error };
 
@@ -39,7 +45,25 @@ struct Instance {
   std::unordered_map<unsigned, std::pair<const Variable*, std::size_t>> scalars;
   // FMI 3 view: one array variable per reference.
   std::unordered_map<unsigned, const Variable*> arrays;
-  void index_variables();
+
+  // Instantiation once the importer's arguments are checked: reads the resources, checks
+  // that they belong to this FMU (the `guid_name` of modelDescription.xml, this binary's
+  // kind and FMI version) and creates the model adapter. Throws ModelError.
+  void open(const char* instance_name, const char* xml_guid, const char* guid_name, const char* resource_location,
+            const std::string& kind, const std::string& fmi, bool logging_on);
+  // fmi*SetDebugLogging: no categories means all known ones; throws ModelError.
+  void set_debug_logging(bool on, std::size_t n, const char* const categories[]);
+
+  // The state machine; each call throws ModelError where it is not allowed. FMI 3
+  // enters initialisation with setup_experiment + enter_initialization_mode.
+  void require(std::initializer_list<Phase> allowed) const;
+  void setup_experiment(double start, bool stop_defined, double stop);
+  void enter_initialization_mode();
+  void exit_initialization_mode();
+  void terminate();
+  void reset();
+  // One communication step from t of length h (see substeps()).
+  void do_step(double t, double h);
 
   // Outputs and calculated parameters read in initialisation mode are computed from
   // the parameters set so far (the model is built on demand).
@@ -60,21 +84,47 @@ struct Instance {
   // Logs `what` as an error of `function` and moves to the Error phase.
   void fail(const char* function, const std::string& what);
 
-  // FMU state: magic, format, GUID, phase, start time, the model's bytes.
-  std::string save_state() const;
-  void load_state(const std::string& bytes);
-  // Checks the header only (for deserialisation); throws ModelError.
-  void check_state(const std::string& bytes) const;
+ private:
+  void index_variables();
 };
 
-// Thrown for calls the state machine does not allow.
-void require_phase(const Instance& inst, const char* function, std::initializer_list<Phase> allowed);
+// "no <type> variable has value reference <vr>", for every lookup that finds nothing.
+ModelError no_variable(const std::string& type, unsigned vr);
 
-// Serialised FMU state as handed to the importer (fmi2FMUstate / fmi3FMUState).
-struct StateBlob {
-  static constexpr std::uint64_t kMagic = 0x736e6e7374617465ULL;  // "snnstate"
-  std::uint64_t magic = kMagic;
-  std::string bytes;
-};
+// The instance behind an importer's handle; null for a null, freed or foreign handle.
+template <class T>
+T* checked_instance(void* handle) {
+  auto* inst = static_cast<T*>(handle);
+  return inst && inst->magic == Instance::kMagic ? inst : nullptr;
+}
+
+// The body of every FMI function but instantiation: logs the call (category logCalls)
+// and runs body(inst); any exception becomes a logged error of `function` and the Error
+// phase, so none crosses the C API. False for a null instance or an error.
+template <class Body>
+bool guard(Instance* inst, const char* function, Body&& body) {
+  if (!inst) return false;
+  try {
+    inst->debug(function);
+    body(*inst);
+    return true;
+  } catch (const std::exception& e) {
+    inst->fail(function, e.what());
+  } catch (...) {
+    inst->fail(function, "unknown error");
+  }
+  return false;
+}
+
+template <class T>
+void free_instance(T* inst, const char* function) {
+  if (!inst) return;
+  try {
+    inst->debug(function);
+  } catch (...) {
+  }
+  inst->magic = 0;  // best effort against a stale handle
+  delete inst;
+}
 
 }  // namespace snnctrl::fmu

@@ -1,0 +1,124 @@
+#include "glue_state.hpp"
+
+#include <cstring>
+#include <utility>
+
+namespace snnctrl::fmu {
+
+namespace {
+
+constexpr char kStateMagic[8] = {'S', 'N', 'N', 'F', 'M', 'U', 'S', '1'};
+
+// Reads and checks magic, format and GUID; returns the phase.
+Phase read_header(const Instance& inst, ByteReader& r) {
+  for (char c : kStateMagic) {
+    char got = 0;
+    r.raw(got);
+    if (got != c) throw ModelError("not an snnctrl FMU state");
+  }
+  std::int32_t format = 0;
+  r.raw(format);
+  if (format != 1) throw ModelError("unsupported FMU state format " + std::to_string(format));
+  const std::string g = get_blob(r);
+  if (g != inst.guid) throw ModelError("the FMU state belongs to another FMU (GUID " + g + ")");
+  char p = 0;
+  r.raw(p);
+  if (p < 0 || p > static_cast<char>(Phase::Terminated)) throw ModelError("FMU state: invalid phase");
+  return static_cast<Phase>(p);
+}
+
+StateBlob* as_state(void* s) {
+  auto* b = static_cast<StateBlob*>(s);
+  if (!b || b->magic != StateBlob::kMagic) throw ModelError("invalid FMU state pointer");
+  return b;
+}
+
+void store(void** state, std::string bytes) {
+  if (*state) {
+    as_state(*state)->bytes = std::move(bytes);
+  } else {
+    auto* b = new StateBlob();
+    b->bytes = std::move(bytes);
+    *state = b;
+  }
+}
+
+}  // namespace
+
+std::string save_state(const Instance& inst) {
+  ByteWriter w;
+  for (char c : kStateMagic) w.raw(c);
+  w.raw(static_cast<std::int32_t>(1));
+  put_blob(w, inst.guid);
+  w.raw(static_cast<char>(inst.phase));
+  w.put(inst.start_time);
+  ByteWriter mw;
+  inst.model->save(mw);
+  put_blob(w, mw.bytes());
+  return w.bytes();
+}
+
+void check_state(const Instance& inst, const std::string& bytes) {
+  ByteReader r(bytes.data(), bytes.size());
+  read_header(inst, r);
+}
+
+void load_state(Instance& inst, const std::string& bytes) {
+  ByteReader r(bytes.data(), bytes.size());
+  const Phase restored = read_header(inst, r);
+  double t0 = 0;
+  r.get(t0);
+  const std::string mbytes = get_blob(r);
+  if (!r.done()) throw ModelError("FMU state: trailing bytes");
+  ByteReader mr(mbytes.data(), mbytes.size());
+  inst.model->load(mr);
+  if (!mr.done()) throw ModelError("FMU state: trailing model bytes");
+  if ((restored == Phase::StepComplete || restored == Phase::Terminated) && !inst.model->built())
+    throw ModelError("FMU state: initialised state without the model");
+  inst.start_time = t0;
+  inst.phase = restored;
+}
+
+void get_fmu_state(const Instance& inst, void** state, const char* pointer_name) {
+  inst.require(kStateAccess);
+  if (!state) throw ModelError(std::string("null ") + pointer_name + " pointer");
+  store(state, save_state(inst));
+}
+
+void set_fmu_state(Instance& inst, void* state) {
+  inst.require(kAnyPhase);
+  load_state(inst, as_state(state)->bytes);
+}
+
+void free_fmu_state(void** state, const char* pointer_name) {
+  if (!state) throw ModelError(std::string("null ") + pointer_name + " pointer");
+  if (!*state) return;
+  StateBlob* b = as_state(*state);
+  b->magic = 0;
+  delete b;
+  *state = nullptr;
+}
+
+void serialized_state_size(void* state, std::size_t* size) {
+  if (!size) throw ModelError("null size pointer");
+  *size = as_state(state)->bytes.size();
+}
+
+void serialize_state(void* state, void* buffer, std::size_t size) {
+  const StateBlob* b = as_state(state);
+  if (!buffer) throw ModelError("null buffer");
+  if (size < b->bytes.size())
+    throw ModelError("buffer of " + std::to_string(size) + " bytes is too small (need " +
+                     std::to_string(b->bytes.size()) + ")");
+  std::memcpy(buffer, b->bytes.data(), b->bytes.size());
+}
+
+void deserialize_state(const Instance& inst, const void* buffer, std::size_t size, void** state) {
+  if (!state || (size > 0 && !buffer)) throw ModelError("null pointer");
+  const char* p = static_cast<const char*>(buffer);
+  std::string bytes(p, p + size);
+  check_state(inst, bytes);
+  store(state, std::move(bytes));
+}
+
+}  // namespace snnctrl::fmu
