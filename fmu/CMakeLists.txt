@@ -15,8 +15,8 @@ set(SNNCTRL_FMU_BINARY_DIR "${CMAKE_BINARY_DIR}/fmu_binaries")
 
 # The model adapter and the FMI-neutral part of the glue, hidden symbols, PIC.
 add_library(snnctrl_fmu_adapter STATIC
-  src/model.cpp src/resources.cpp src/controller_model.cpp src/plant_model.cpp src/glue_common.cpp
-  src/glue_state.cpp)
+  src/model.cpp src/resources.cpp src/scenario_model.cpp src/controller_model.cpp src/plant_model.cpp
+  src/glue_common.cpp src/glue_state.cpp)
 target_include_directories(snnctrl_fmu_adapter PUBLIC src)
 target_link_libraries(snnctrl_fmu_adapter PUBLIC snnctrl_core)
 target_compile_options(snnctrl_fmu_adapter PRIVATE -Wall -Wextra)

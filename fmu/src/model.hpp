@@ -23,7 +23,6 @@ struct Variable {
   Causality causality = Causality::Output;
   long rows = 1, cols = 1;
   int ndims = 0;        // 0 scalar, 1 vector, 2 matrix (FMI 3 only)
-  int id = 0;           // the model's handle
   bool fmi3_only = false;  // matrices, x0/xhat0 and the gain: FMI 3 array variables only
   std::size_t size() const { return static_cast<std::size_t>(rows * cols); }
 };

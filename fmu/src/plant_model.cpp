@@ -2,103 +2,38 @@
 // sensor outliers), stepped as snnctrl::simulate steps it: z[0] is measured once at
 // initialisation, then each internal step is x[k+1] = step(x[k], u[k]), z[k+1] = measure().
 #include <algorithm>
+#include <array>
 #include <cmath>
 
-#include "model.hpp"
+#include "scenario_model.hpp"
 #include "snnctrl/plant.hpp"
-#include "snnctrl/scenario_io.hpp"
 #include "value_references.hpp"
 
 namespace snnctrl::fmu {
 
 namespace {
 
-enum Id { kSeed, kA, kB, kC, kQ, kR, kX0, kU, kZ, kX };
-
-class PlantModel final : public Model {
+class PlantModel final : public ScenarioModel {
  public:
-  explicit PlantModel(const Resources& res) : base_(scenario_from_text(res.scenario_text)) {
+  explicit PlantModel(const Resources& res) : ScenarioModel(res) {
     default_seed_ = std::stoull(res.get("seed"));
+    check_sizes();
     const long nx = base_.model.nx(), nu = base_.model.nu(), nz = base_.model.nz();
-    if (nx > static_cast<long>(vr::max_vector_length) || nz > static_cast<long>(vr::max_vector_length) ||
-        nu > static_cast<long>(vr::max_vector_length))
-      throw ModelError("scenario: at most 1000 states, inputs and measurements are supported");
-    auto add = [this](const char* name, unsigned ref, VarType t, Causality c, int id, long rows = 1, long cols = 1,
-                      int ndims = 0, bool fmi3_only = false) {
-      Variable v;
-      v.name = name;
-      v.vr = ref;
-      v.type = t;
-      v.causality = c;
-      v.id = id;
-      v.rows = rows;
-      v.cols = cols;
-      v.ndims = ndims;
-      v.fmi3_only = fmi3_only;
-      vars_.push_back(v);
-    };
-    const auto P = Causality::Parameter;
     const auto F = VarType::Float64;
-    add("seed", vr::seed, VarType::UInt64, P, kSeed);
-    add("A", vr::A, F, P, kA, nx, nx, 2, true);
-    add("B", vr::B, F, P, kB, nx, nu, 2, true);
-    add("C", vr::C, F, P, kC, nz, nx, 2, true);
-    add("Q", vr::Q, F, P, kQ, nx, nx, 2, true);
-    add("R", vr::R, F, P, kR, nz, nz, 2, true);
-    add("x0", vr::x0, F, P, kX0, nx, 1, 1, true);
-    add("u", vr::u, F, Causality::Input, kU, nu, 1, 1);
-    add("z", vr::z, F, Causality::Output, kZ, nz, 1, 1);
-    add("x", vr::x, F, Causality::Output, kX, nx, 1, 1);
+    add("seed", vr::seed, VarType::UInt64, Causality::Parameter);
+    add_system_matrices();
+    add("x0", vr::x0, F, Causality::Parameter, nx, 1, 1, true);
+    add("u", vr::u, F, Causality::Input, nu, 1, 1);
+    add("z", vr::z, F, Causality::Output, nz, 1, 1);
+    add("x", vr::x, F, Causality::Output, nx, 1, 1);
     reset();
   }
 
-  double dt() const override { return base_.dt; }
   long step_index() const override { return plant_ ? plant_->step_index() : 0; }
-
-  double get_float(const Variable& v, std::size_t i) override {
-    switch (v.id) {
-      case kA: return s_.model.A.data()[i];
-      case kB: return s_.model.B.data()[i];
-      case kC: return s_.model.C.data()[i];
-      case kQ: return s_.noise.Q.data()[i];
-      case kR: return s_.noise.R.data()[i];
-      case kX0: return s_.x0(i);
-      case kU: return u_(i);
-      case kZ: engine(); return z_(i);
-      case kX: return engine().x()(i);
-      default: throw ModelError(v.name + ": not a Float64 variable");
-    }
-  }
-
-  void set_float(const Variable& v, std::size_t i, double x) override {
-    if (!std::isfinite(x)) throw ModelError(element_name(v, i) + ": not a finite number");
-    switch (v.id) {
-      case kA: s_.model.A.data()[i] = x; break;
-      case kB: s_.model.B.data()[i] = x; break;
-      case kC: s_.model.C.data()[i] = x; break;
-      case kQ: s_.noise.Q.data()[i] = x; break;
-      case kR: s_.noise.R.data()[i] = x; break;
-      case kX0: s_.x0(i) = x; break;
-      case kU: u_(i) = x; break;
-      default: throw ModelError(v.name + ": cannot be set");
-    }
-  }
-
-  std::int64_t get_int(const Variable& v, std::size_t) override { throw ModelError(v.name + ": not an Int32 variable"); }
-  void set_int(const Variable& v, std::size_t, std::int64_t) override { throw ModelError(v.name + ": cannot be set"); }
-  std::uint64_t get_uint(const Variable& v, std::size_t) override {
-    if (v.id != kSeed) throw ModelError(v.name + ": not a UInt64 variable");
-    return seed_;
-  }
-  void set_uint(const Variable& v, std::size_t, std::uint64_t x) override {
-    if (v.id != kSeed) throw ModelError(v.name + ": cannot be set");
-    seed_ = x;
-  }
 
   void build() override {
     plant_.reset();
-    Scenario s = s_;
-    s.model = LinearModel(s_.model.A, s_.model.B, s_.model.C);
+    Scenario s = scenario_to_build();
     s.validate();
     limit_ = s.divergence_limit * std::max(1.0, s.x0.cwiseAbs().maxCoeff());
     plant_ = std::make_unique<Plant>(s, seed_);
@@ -175,8 +110,7 @@ class PlantModel final : public Model {
 
   void reset() override {
     plant_.reset();
-    s_ = base_;
-    seed_ = default_seed_;
+    reset_params();
     u_ = Vec::Zero(base_.model.nu());
     z_ = Vec::Zero(base_.model.nz());
   }
@@ -187,38 +121,43 @@ class PlantModel final : public Model {
     return *plant_;
   }
 
-  std::string params_blob() const {
-    ByteWriter w;
-    w.raw(seed_);
-    for (const Mat* m : {&s_.model.A, &s_.model.B, &s_.model.C, &s_.noise.Q, &s_.noise.R}) w.put(*m);
-    w.put(s_.x0);
-    return w.bytes();
+  double* param(unsigned ref, std::size_t i) override {
+    return ref == vr::x0 ? s_.x0.data() + i : ScenarioModel::param(ref, i);
   }
 
-  void apply_params(const std::string& blob) {
-    ByteReader r(blob.data(), blob.size());
-    Scenario s = s_;
-    std::uint64_t seed = 0;
-    r.raw(seed);
-    for (Mat* m : {&s.model.A, &s.model.B, &s.model.C, &s.noise.Q, &s.noise.R}) {
-      const long rows = m->rows(), cols = m->cols();
-      r.get(*m);
-      if (m->rows() != rows || m->cols() != cols) throw ModelError("FMU state: matrix sizes do not match this FMU");
+  double get_signal(const Variable& v, std::size_t i) override {
+    switch (v.vr) {
+      case vr::u: return u_(i);
+      case vr::z: engine(); return z_(i);
+      case vr::x: return engine().x()(i);
+      default: throw ModelError(v.name + ": not a Float64 variable");
     }
-    r.get(s.x0);
-    if (s.x0.size() != s_.x0.size() || !r.done()) throw ModelError("FMU state: parameters do not match this FMU");
-    s_ = s;
-    seed_ = seed;
   }
 
-  const Scenario base_;
-  std::uint64_t default_seed_ = 0;
-  Scenario s_;
-  double limit_ = 0;
-  std::uint64_t seed_ = 0;
+  void set_signal(const Variable& v, std::size_t i, double x) override {
+    if (v.vr != vr::u) throw ModelError(v.name + ": cannot be set");
+    u_(i) = x;
+  }
+
+  // The matrices in the order of the state bytes; one list for writing and for reading.
+  template <class S>
+  static auto matrices(S& s) {
+    return std::array{&s.model.A, &s.model.B, &s.model.C, &s.noise.Q, &s.noise.R};
+  }
+
+  void put_params(ByteWriter& w) const override {
+    for (const Mat* m : matrices(s_)) w.put(*m);
+    w.put(s_.x0);
+  }
+
+  void get_params(ByteReader& r, Scenario& s) const override {
+    for (Mat* m : matrices(s)) get_matrix(r, *m);
+    get_vector(r, s.x0);
+  }
+
+  double limit_ = 0;  // |x| beyond it: diverged (set by build)
   Vec u_, z_;
   std::unique_ptr<Plant> plant_;
-  std::string built_params_;
 };
 
 }  // namespace
