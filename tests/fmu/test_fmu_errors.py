@@ -24,15 +24,20 @@ def plant(export):
     fmu.close()
 
 
-def test_wrong_guid_is_refused_at_instantiation(export):
-    fmu = Fmu(export("workbench", "lqg"), "controller", guid="{00000000-0000-0000-0000-000000000000}")
+def assert_instantiation_refused(fmu, reason):
+    """Instantiation fails and the logger says `reason`; the FMU is closed either way."""
     try:
         with pytest.raises(Exception, match="instantiate"):
             fmu.instantiate()
         fmu._instantiated = False
-        assert any("GUID mismatch" in m for m in fmu.errors())
+        assert any(reason in m for m in fmu.errors())
     finally:
         fmu.close()
+
+
+def test_wrong_guid_is_refused_at_instantiation(export):
+    fmu = Fmu(export("workbench", "lqg"), "controller", guid="{00000000-0000-0000-0000-000000000000}")
+    assert_instantiation_refused(fmu, "GUID mismatch")
 
 
 def test_missing_resources_are_reported(export, tmp_path):
@@ -41,14 +46,7 @@ def test_missing_resources_are_reported(export, tmp_path):
         for item in src.infolist():
             if item.filename != "resources/scenario.txt":
                 dst.writestr(item, src.read(item.filename))
-    fmu = Fmu(broken, "controller")
-    try:
-        with pytest.raises(Exception, match="instantiate"):
-            fmu.instantiate()
-        fmu._instantiated = False
-        assert any("scenario.txt" in m for m in fmu.errors())
-    finally:
-        fmu.close()
+    assert_instantiation_refused(Fmu(broken, "controller"), "scenario.txt")
     shutil.rmtree(tmp_path, ignore_errors=True)
 
 
