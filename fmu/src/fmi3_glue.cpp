@@ -146,6 +146,7 @@ fmi3Status no_such_type(fmi3Instance c, const char* function, const char* type, 
                         const fmi3ValueReference vr[], bool write) {
   return guarded(c, function, [&](Instance& inst) {
     inst.require(write ? kWritable : kReadable);
+    check_arrays(nvr, vr, 0, nullptr);
     if (nvr > 0) throw no_variable(type, vr[0]);
   });
 }

@@ -132,6 +132,14 @@ def test_fmi3_errors(export):
         with pytest.raises(FMICallException):
             ctrl.slave.enterEventMode()
         assert any("event mode is not supported" in m for m in ctrl.errors())
+        # A type the FMU does not have, with a null value-reference array: an error, no crash.
+        import ctypes
+
+        raw = ctrl.slave.dll.fmi3GetInt8
+        raw.restype = ctypes.c_int
+        status = raw(ctypes.c_void_p(ctrl.slave.component), None, ctypes.c_size_t(1), None, ctypes.c_size_t(0))
+        assert status == 3  # fmi3Error
+        assert any("null value reference" in m for m in ctrl.errors())
     finally:
         ctrl.close()
 
