@@ -172,11 +172,12 @@ def active_windows(result, sc, windows):
     list of float
     """
     af = result.active_fraction
-    out = []
-    for t0, t1 in windows:
-        k0, k1 = max(1, _steps_of(sc, t0)), min(af.size, _steps_of(sc, t1))
-        out.append(float(np.mean(af[k0:k1])) if k1 > k0 else float("nan"))
-    return out
+    return [_mean_between(af, max(1, _steps_of(sc, t0)), min(af.size, _steps_of(sc, t1))) for t0, t1 in windows]
+
+
+def _mean_between(series, k0, k1):
+    """Mean of ``series[k0:k1]``, NaN for an empty window."""
+    return float(np.mean(series[k0:k1])) if k1 > k0 else float("nan")
 
 
 def _half_recovery(series, base, peak_index):
@@ -185,6 +186,14 @@ def _half_recovery(series, base, peak_index):
     level = base + 0.5 * (peak - base)
     after = np.nonzero(series[peak_index:] <= level)[0]
     return int(peak_index + after[0]) if after.size else None
+
+
+def _response(series, b0, k, end):
+    """Baseline over ``[b0, k)``, peak in the 10 steps from ``k`` and steps to half recovery."""
+    seg = series[k:end]
+    base = _mean_between(series, b0, k)
+    peak_i = int(np.argmax(seg[: min(10, seg.size)]))
+    return base, float(seg[peak_i]), _half_recovery(seg, base, peak_i)
 
 
 def outlier_response(result, sc, times, before=20):
@@ -224,17 +233,12 @@ def outlier_response(result, sc, times, before=20):
     for j, k in enumerate(ks):
         end = ks[j + 1] if j + 1 < len(ks) else result.steps + 1
         b0 = max(1, k - before)
-        seg_err = err[k:end]
-        e_base = float(np.mean(err[b0:k])) if k > b0 else float("nan")
-        peak_e = int(np.argmax(seg_err[: min(10, seg_err.size)]))
-        entry = {"t": float(times[j]), "step": k, "err_base": e_base, "err_peak": float(seg_err[peak_e]),
-                 "err_halflife_steps": _half_recovery(seg_err, e_base, peak_e)}
+        e_base, e_peak, e_half = _response(err, b0, k, end)
+        entry = {"t": float(times[j]), "step": k, "err_base": e_base, "err_peak": e_peak,
+                 "err_halflife_steps": e_half}
         if af is not None:
-            seg = af[k:end]
-            base = float(np.mean(af[b0:k])) if k > b0 else float("nan")
-            peak_i = int(np.argmax(seg[: min(10, seg.size)]))
-            rec = _half_recovery(seg, base, peak_i)
-            entry.update({"base_active": base, "peak_active": float(seg[peak_i]),
+            base, peak, rec = _response(af, b0, k, end)
+            entry.update({"base_active": base, "peak_active": peak,
                           "burst_steps": None if rec is None else max(1, rec)})
         out.append(entry)
     return out
