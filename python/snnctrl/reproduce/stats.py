@@ -182,6 +182,11 @@ def fmt(x, digits=3):
     return f"{x:.{digits}g}"
 
 
+def _fields(summary, names, index):
+    """The named entries of a summary, at column ``index`` of 2-D summaries."""
+    return [summary[n] if index is None else summary[n][index] for n in names]
+
+
 def fmt_mean_std(summary, index=None, digits=3, scale=1.0):
     """``mean +- std`` text of a :func:`summarize` result.
 
@@ -200,9 +205,7 @@ def fmt_mean_std(summary, index=None, digits=3, scale=1.0):
     -------
     str
     """
-    m, s = summary["mean"], summary["std"]
-    if index is not None:
-        m, s = m[index], s[index]
+    m, s = _fields(summary, ("mean", "std"), index)
     if m is None or not np.isfinite(m):
         return "-"
     text = fmt(scale * m, digits)
@@ -229,9 +232,7 @@ def fmt_ci(summary, index=None, digits=3, scale=1.0):
     -------
     str
     """
-    lo, hi = summary["ci_low"], summary["ci_high"]
-    if index is not None:
-        lo, hi = lo[index], hi[index]
+    lo, hi = _fields(summary, ("ci_low", "ci_high"), index)
     if not (np.isfinite(lo) and np.isfinite(hi)):
         return "-"
     return f"[{fmt(scale * lo, digits)}, {fmt(scale * hi, digits)}]"
