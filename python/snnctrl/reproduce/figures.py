@@ -48,6 +48,11 @@ def save(fig, path):
     return path
 
 
+def _titled(fig, title):
+    fig.suptitle(title)
+    return fig
+
+
 def states_figure(scenario, results, title):
     """Controlled states of every method of one representative run (Figs. 4ab, 6ab, 7ab, 11, 13, 14).
 
@@ -64,9 +69,7 @@ def states_figure(scenario, results, title):
     -------
     matplotlib.figure.Figure
     """
-    fig = plots.plot_states(scenario, results)
-    fig.suptitle(title)
-    return fig
+    return _titled(plots.plot_states(scenario, results), title)
 
 
 def errors_figure(scenario, results, title):
@@ -85,9 +88,7 @@ def errors_figure(scenario, results, title):
     -------
     matplotlib.figure.Figure
     """
-    fig = plots.plot_estimation_errors(scenario, results)
-    fig.suptitle(title)
-    return fig
+    return _titled(plots.plot_estimation_errors(scenario, results), title)
 
 
 def spikes_figure(scenario, result, title, marks=None, zoom=None):
