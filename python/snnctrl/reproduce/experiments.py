@@ -360,13 +360,10 @@ def build_experiment(name, seeds, cases=None, families=None):
     cases = list(cases or CASES)
     E = []
     meta = {}
-    if name == "nominal":
+    if name in ("nominal", "fig2-variant"):
+        methods = TABLE_METHODS if name == "nominal" else FIG2_METHODS
         for case, fam, preset in _loop(cases, families):
-            for m in TABLE_METHODS:
-                E += [make_entry(case, fam, preset, m, s) for s in seeds]
-    elif name == "fig2-variant":
-        for case, fam, preset in _loop(cases, families):
-            for m in FIG2_METHODS:
+            for m in methods:
                 E += [make_entry(case, fam, preset, m, s) for s in seeds]
     elif name == "uncertainty":
         for case, fam, preset in _loop(cases, families):
@@ -438,15 +435,10 @@ def build_experiments(names, seeds, cases=None, families=None):
     -------
     list of Experiment
     """
-    bad = [n for n in names if n not in EXPERIMENT_NAMES]
-    if bad:
-        raise ValueError(f"unknown experiment(s) {', '.join(bad)} (known: {', '.join(EXPERIMENT_NAMES)})")
-    if cases is not None:
-        badc = [c for c in cases if c not in CASES]
-        if badc:
-            raise ValueError(f"--cases: unknown case(s) {', '.join(badc)} (known: {', '.join(CASES)})")
-    if families is not None:
-        badf = [f for f in families if f not in FAMILIES]
-        if badf:
-            raise ValueError(f"--families: unknown famil(ies) {', '.join(badf)} (known: {', '.join(FAMILIES)})")
+    for given, known, what in ((names, EXPERIMENT_NAMES, "unknown experiment(s)"),
+                               (cases, CASES, "--cases: unknown case(s)"),
+                               (families, FAMILIES, "--families: unknown famil(ies)")):
+        bad = [g for g in given or () if g not in known]
+        if bad:
+            raise ValueError(f"{what} {', '.join(bad)} (known: {', '.join(known)})")
     return [build_experiment(n, seeds, cases, families) for n in names]
