@@ -88,12 +88,10 @@ def spec_key(spec, context=None, _texts=None):
     """
     context = key_context() if context is None else context
     preset = spec["preset"]
-    if _texts is not None:
-        if preset not in _texts:
-            _texts[preset] = hashlib.sha256(_preset_text(preset).encode()).hexdigest()
-        text_hash = _texts[preset]
-    else:
-        text_hash = hashlib.sha256(_preset_text(preset).encode()).hexdigest()
+    texts = {} if _texts is None else _texts
+    if preset not in texts:
+        texts[preset] = hashlib.sha256(_preset_text(preset).encode()).hexdigest()
+    text_hash = texts[preset]
     blob = json.dumps({"spec": spec, "preset_sha": text_hash, **context}, sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
@@ -192,6 +190,19 @@ def _failed(message):
     return {"status": "failed", "message": message}
 
 
+def _errored(exc):
+    return {"status": "error", "message": f"{type(exc).__name__}: {exc}"}
+
+
+def _retry(attempts, key, spec, max_attempts, record, resubmit, why):
+    """Count a lost run; resubmit it, or record it as failed after ``max_attempts``."""
+    attempts[key] += 1
+    if attempts[key] >= max_attempts:
+        record(key, spec, _failed(why.format(n=attempts[key])))
+    else:
+        resubmit(key, spec)
+
+
 def _run_local(todo, record, workers, max_attempts):
     ctx = multiprocessing.get_context("spawn")
     queue = collections.deque(todo)
@@ -223,7 +234,7 @@ def _run_local(todo, record, workers, max_attempts):
                         inflight[fut] = (key, spec)  # handled below with the others
                         continue
                     except Exception as exc:  # noqa: BLE001 - a bug in one run must not stop the sweep
-                        res = {"status": "error", "message": f"{type(exc).__name__}: {exc}"}
+                        res = _errored(exc)
                     record(key, spec, res)
             if broken:
                 # A worker died: every in-flight run of this pool ends; keep the results
@@ -233,14 +244,11 @@ def _run_local(todo, record, workers, max_attempts):
                     try:
                         res = fut.result(timeout=0)
                     except (cf.process.BrokenProcessPool, cf.CancelledError, cf.TimeoutError):
-                        attempts[key] += 1
-                        if attempts[key] >= max_attempts:
-                            record(key, spec, _failed(f"worker process died {attempts[key]} times"))
-                        else:
-                            queue.appendleft((key, spec))
+                        _retry(attempts, key, spec, max_attempts, record, lambda k, s: queue.appendleft((k, s)),
+                               "worker process died {n} times")
                         continue
                     except Exception as exc:  # noqa: BLE001
-                        res = {"status": "error", "message": f"{type(exc).__name__}: {exc}"}
+                        res = _errored(exc)
                     record(key, spec, res)
                 inflight.clear()
                 _stop_pool(pool, kill=True)
@@ -289,15 +297,12 @@ def _run_dask(todo, record, address, max_attempts):
             try:
                 res = fut.result()
             except (KilledWorker, cf.CancelledError, OSError) as exc:
-                attempts[key] += 1
-                if attempts[key] >= max_attempts:
-                    record(key, spec, _failed(f"lost on the cluster {attempts[key]} times ({type(exc).__name__})"))
-                else:
-                    ac.add(submit(key, spec))
+                _retry(attempts, key, spec, max_attempts, record, lambda k, s: ac.add(submit(k, s)),
+                       f"lost on the cluster {{n}} times ({type(exc).__name__})")
                 fut.release()
                 continue
             except Exception as exc:  # noqa: BLE001
-                res = {"status": "error", "message": f"{type(exc).__name__}: {exc}"}
+                res = _errored(exc)
             fut.release()
             record(key, spec, res)
         interrupted = False
