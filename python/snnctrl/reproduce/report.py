@@ -486,6 +486,11 @@ def _cell(summary, i=None, digits=3, ci=True):
     return text
 
 
+#: Outlier-response fields (the table's columns, in order) and the factor they are shown with.
+OUTLIER_FIELDS = (("base_active", 100), ("peak_active", 100), ("burst_steps", 1),
+                  ("err_base", 1), ("err_peak", 1), ("err_halflife_steps", 1))
+
+
 def _n_ok(rows):
     return f"{rows.n - rows.n_failed}/{rows.n}"
 
@@ -525,6 +530,18 @@ class ReportBuilder:
         self.figures = []
 
     # -------------------------------------------------------------- helpers
+    def _keep(self, value, *path):
+        """Store ``value`` in the nested summaries at ``path`` (for results.json)."""
+        d = self.summary
+        for k in path[:-1]:
+            d = d.setdefault(k, {})
+        d[path[-1]] = value
+
+    def _states(self, fams):
+        """Scenario of the first family's preset and its state labels."""
+        sc = load_scenario(fams[0][1])
+        return sc, state_labels(sc)
+
     def fig(self, fig, name, caption):
         """Save a figure and add it to the document.
 
@@ -594,12 +611,12 @@ class ReportBuilder:
         if not rows.n:
             return
         fams = self.families(exp, case)
-        sc = load_scenario(fams[0][1])
-        labels = state_labels(sc)
+        sc, labels = self._states(fams)
         self.doc.h(3, f"{T['title']}: paper vs ours ({case}, averaged |x| for t >= {sc.t_avg:g} s, "
                       f"{len(self.seeds)} seeds)")
         self.doc.p("Cells: our mean +- standard deviation over seeds, then the 95 % t-interval of the mean; "
                    "ratio = our mean / paper.")
+        paper_sp = fmt(T.get("spike_percent"), 2) if T.get("spike_percent") else "-"
         summ = {}
         for fam, preset in fams:
             header = ["state"]
@@ -616,8 +633,7 @@ class ReportBuilder:
                     self.comparisons.append((table_key, fam, m, lab, pv, s_m[m], i))
                 out.append(line)
             sp = by_m["snn-lqr-msif"].summary(spikes_percent)
-            line = ["spikes (% possible)", "-", "-", "-", "-", "-", "-",
-                    fmt(T.get("spike_percent"), 2) if T.get("spike_percent") else "-", _cell(sp, None, 2),
+            line = ["spikes (% possible)", "-", "-", "-", "-", "-", "-", paper_sp, _cell(sp, None, 2),
                     _ratio(sp["mean"], T.get("spike_percent"))]
             out.append(line)
             out.append(["runs ok"] + sum(([" ", _n_ok(by_m[m]), " "] for m in X.TABLE_METHODS), []))
@@ -637,13 +653,13 @@ class ReportBuilder:
                 line.append(f"{fmt_mean_std(s, i)} ({_ratio(s['mean'][i], pv)})")
             line.append(fmt_mean_std(summ[fams[0][0]]["lqr-msif"], i))
             out.append(line)
-        line = ["spikes (%)", fmt(T.get("spike_percent"), 2) if T.get("spike_percent") else "-"]
+        line = ["spikes (%)", paper_sp]
         line += [fmt_mean_std(summ[fam]["spike_percent"], None, 2) for fam, _ in fams] + ["-"]
         out.append(line)
         self.doc.p(f"**{T['title']} comparison, spiking network of every preset family** "
                    "(mean +- std, ratio to the paper in parentheses):")
         self.doc.table(header, out)
-        self.summary.setdefault(exp, {})[table_key] = summ
+        self._keep(summ, exp, table_key)
         groups = []
         for m in X.TABLE_METHODS:
             for fam, _ in fams:
@@ -671,8 +687,7 @@ class ReportBuilder:
         fams = self.families(exp, case)
         if not fams:
             return
-        sc = load_scenario(fams[0][1])
-        labels = state_labels(sc)
+        sc, labels = self._states(fams)
         header = ["family", "method"] + labels + ["spikes (%)", "runs ok"]
         out = []
         summ = {}
@@ -689,7 +704,7 @@ class ReportBuilder:
         self.doc.p(title or f"Averaged |x| for t >= {sc.t_avg:g} s ({case}; mean +- std [95 % CI] over "
                             f"{len(self.seeds)} seeds; the paper gives no table here):")
         self.doc.table(header, out)
-        self.summary.setdefault(exp, {})[f"{case}_table"] = summ
+        self._keep(summ, exp, f"{case}_table")
 
     def time_series(self, exp, case, overrides, methods, what, fig_ref, marks=None, zoom=None, errors=None):
         """Representative-seed figures of one setting for every family.
@@ -765,8 +780,8 @@ class ReportBuilder:
             pk = r.summary(lambda x: 100 * x["max_active_fraction"])
             out.append([fam] + [fmt_mean_std(s, i, 2) for i in range(len(win))]
                        + [fmt_mean_std(pk, None, 2), fmt_mean_std(r.summary(spikes_percent), None, 2)])
-            self.summary.setdefault(exp, {}).setdefault(f"{case}_active_percent", {})[fam] = {
-                "windows": win, "active_percent": s, "peak_active_percent": pk}
+            self._keep({"windows": win, "active_percent": s, "peak_active_percent": pk},
+                       exp, f"{case}_active_percent", fam)
         if case == "rendezvous":
             out.append(["paper (Fig. 12)", f"about {X.PAPER_CLAIMS['fig12_early_active_percent']:g}",
                         f"about {X.PAPER_CLAIMS['fig12_late_active_percent']:g}", "-",
@@ -829,15 +844,11 @@ class ReportBuilder:
                         return lambda x: None if x["extras"]["outliers"][j].get(field) is None else \
                             scale * x["extras"]["outliers"][j][field]
                     spiking = m in X.SPIKING
-                    cells = {f: r.summary(get(f, s)) for f, s in (
-                        ("base_active", 100), ("peak_active", 100), ("burst_steps", 1),
-                        ("err_base", 1), ("err_peak", 1), ("err_halflife_steps", 1))
-                        if spiking or not f.endswith("active") and f != "burst_steps"}
+                    cells = {f: r.summary(get(f, s)) for f, s in OUTLIER_FIELDS
+                             if spiking or not f.endswith("active") and f != "burst_steps"}
                     nan = {"mean": float("nan"), "std": float("nan")}
-                    out.append([fam, METHOD_NAMES[m], f"{t:g}"] + [
-                        fmt_mean_std(cells.get(f, nan), None, 2)
-                        for f in ("base_active", "peak_active", "burst_steps", "err_base", "err_peak",
-                                  "err_halflife_steps")])
+                    out.append([fam, METHOD_NAMES[m], f"{t:g}"]
+                               + [fmt_mean_std(cells.get(f, nan), None, 2) for f, _ in OUTLIER_FIELDS])
                     summ.setdefault(fam, {}).setdefault(m, {})[f"{t:g}"] = cells
         if case == "workbench":
             out.append(["paper (Fig. 8)", "SNN-LQR-MSIF", "3, 5, 6", "few", "about 40", "2-3", "-", "-", "-"])
@@ -849,7 +860,7 @@ class ReportBuilder:
                    "baseline (the paper's 'rejected within 2-3 time steps'); |C e| = norm of the output "
                    "estimation error, its half-life = steps until it is back half-way.")
         self.doc.table(header, out)
-        self.summary.setdefault(exp, {})[f"{case}_outlier_response"] = summ
+        self._keep(summ, exp, f"{case}_outlier_response")
 
     def section_network_size(self):
         """Experiment 4: averaged error versus N (Fig. 9), smallest working and best N."""
@@ -890,9 +901,9 @@ class ReportBuilder:
                 verdict.append([fam, str(min_working), str(min_close), str(sizes[best_i]) if best_i is not None else "-",
                                 fmt_mean_std({"mean": means[best_i], "std": stats[best_i]["std"]})
                                 if best_i is not None else "-", fmt_mean_std(ref)])
-                self.summary.setdefault(exp, {}).setdefault(case, {})[fam] = {
-                    "sizes": sizes, "overall": stats, "min_working_N": min_working, "min_N_within_2x": min_close,
-                    "best_N": sizes[best_i] if best_i is not None else None, "lqr_msif": ref}
+                self._keep({"sizes": sizes, "overall": stats, "min_working_N": min_working,
+                            "min_N_within_2x": min_close, "best_N": sizes[best_i] if best_i is not None else None,
+                            "lqr_msif": ref}, exp, case, fam)
             self.doc.h(3, f"{case}")
             self.doc.table(header, [table[N] for N in sizes])
             if case == "workbench":
@@ -946,9 +957,9 @@ class ReportBuilder:
                                        spk, fail, mu0, nu0), f"firing_rule_{case}_{fam}.png",
                          f"Fig. 5 ({case}, `{preset}`): normalised averaged error over (mu, nu); numbers: spikes "
                          f"in % of possible.")
-                self.summary.setdefault(exp, {}).setdefault(case, {})[fam] = {
-                    "mu": [mu0 * a for a in mus], "nu": [nu0 * b for b in nus], "mean_overall": mean.tolist(),
-                    "normalized": norm.tolist(), "spike_percent": spk.tolist(), "failed_share": fail.tolist()}
+                self._keep({"mu": [mu0 * a for a in mus], "nu": [nu0 * b for b in nus], "mean_overall": mean.tolist(),
+                            "normalized": norm.tolist(), "spike_percent": spk.tolist(),
+                            "failed_share": fail.tolist()}, exp, case, fam)
 
     def section_silencing(self):
         """Experiment 6: neurons switched off during the run."""
@@ -963,8 +974,8 @@ class ReportBuilder:
             for fam, preset in self.families(exp, case):
                 ph = X.silencing_phases(case, preset)
                 nph = len(ph["fractions"])
-                labels = [f"{ph['bounds'][i]:g}-{ph['bounds'][i + 1]:g} s, {100 * ph['fractions'][i]:.0f} % off"
-                          for i in range(nph)]
+                spans = [f"{ph['bounds'][i]:g}-{ph['bounds'][i + 1]:g} s" for i in range(nph)]
+                labels = [f"{spans[i]}, {100 * ph['fractions'][i]:.0f} % off" for i in range(nph)]
                 series = []
                 for m in X.SPIKING:
                     r_s = self.rows[exp].where(case=case, family=fam, method=m, variant="silenced")
@@ -979,19 +990,17 @@ class ReportBuilder:
                     rs, ri = summarize(r_s.values(rate, nph)), summarize(r_i.values(rate, nph))
                     es, ei = summarize(r_s.values(err, nph)), summarize(r_i.values(err, nph))
                     for i in range(nph):
-                        out.append([fam, METHOD_NAMES[m], f"{ph['bounds'][i]:g}-{ph['bounds'][i + 1]:g} s",
+                        out.append([fam, METHOD_NAMES[m], spans[i],
                                     f"{100 * ph['fractions'][i]:.0f} %", fmt_mean_std(rs, i), fmt_mean_std(ri, i),
                                     _ratio(rs["mean"][i], ri["mean"][i]), fmt_mean_std(es, i), fmt_mean_std(ei, i)])
                     half = lambda q: (np.array(q["ci_high"]) - np.array(q["ci_low"])) / 2  # noqa: E731
                     col = F.METHOD_COLORS.get(m)
-                    series.append({"label": f"{m} silenced", "rate": rs["mean"], "rate_ci": half(rs),
-                                   "err": es["mean"], "err_ci": half(es), "style": "o-", "color": col})
-                    series.append({"label": f"{m} intact", "rate": ri["mean"], "rate_ci": half(ri),
-                                   "err": ei["mean"], "err_ci": half(ei), "style": "s--", "color": col})
-                    self.summary.setdefault(exp, {}).setdefault(case, {}).setdefault(fam, {})[m] = {
-                        "phases": labels, "rate_silenced": rs, "rate_intact": ri, "err_silenced": es,
-                        "err_intact": ei, "avg_abs_state_silenced": summarize(r_s.values(avg_state)),
-                        "avg_abs_state_intact": summarize(r_i.values(avg_state))}
+                    for variant, rq, eq, style in (("silenced", rs, es, "o-"), ("intact", ri, ei, "s--")):
+                        series.append({"label": f"{m} {variant}", "rate": rq["mean"], "rate_ci": half(rq),
+                                       "err": eq["mean"], "err_ci": half(eq), "style": style, "color": col})
+                    self._keep({"phases": labels, "rate_silenced": rs, "rate_intact": ri, "err_silenced": es,
+                                "err_intact": ei, "avg_abs_state_silenced": summarize(r_s.values(avg_state)),
+                                "avg_abs_state_intact": summarize(r_i.values(avg_state))}, exp, case, fam, m)
                 self.fig(F.silencing_figure(f"Silencing ({case}, {preset}): mean and 95 % interval over seeds",
                                             labels, series), f"silencing_{case}_{fam}.png",
                          f"Silencing ({case}, `{preset}`): spikes per second per surviving neuron and estimation "
@@ -1008,8 +1017,8 @@ class ReportBuilder:
         self.doc.p("Averaged |x| after t_avg with silencing (the run's final phase has the largest share off):")
         for case in self.cases(exp):
             fams = self.families(exp, case)
-            sc = load_scenario(fams[0][1])
-            header = ["family", "method", "variant"] + state_labels(sc)
+            sc, states = self._states(fams)
+            header = ["family", "method", "variant"] + states
             out = []
             for fam, _ in fams:
                 for m in X.SPIKING:
@@ -1059,8 +1068,7 @@ class ReportBuilder:
                     pts["err"].append(e["mean"])
                     pts["err_std"].append(e["std"] if np.isfinite(e["std"]) else 0)
                     out.append([fam, lab, fmt(d, 3), _cell(e), fmt_mean_std(sp, None, 2), _n_ok(r)])
-                    self.summary.setdefault(exp, {}).setdefault(case, {}).setdefault(fam, {})[lab] = {
-                        "D_scale": d, "overall": e, "spike_percent": sp}
+                    self._keep({"D_scale": d, "overall": e, "spike_percent": sp}, exp, case, fam, lab)
                 curves.append(pts)
             self.doc.h(3, case)
             self.doc.table(header, out)
