@@ -22,8 +22,7 @@ void check_divergence(const Scenario& s, const std::string& method, long k, cons
 SimulationResult simulate(const Scenario& s, const std::string& method, std::uint64_t seed,
                           const Progress& progress, long progress_every) {
   const auto t0 = std::chrono::steady_clock::now();
-  s.validate();
-  auto ctrl = make_controller(s, method, seed);
+  auto ctrl = make_controller(s, method, seed);  // validates the scenario before anything else is built
   Plant plant(s, seed);
   const long K = s.steps, nx = s.model.nx(), nu = s.model.nu(), nz = s.model.nz();
   SimulationResult r;
