@@ -13,22 +13,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-# Eigen: the system package first, then the PyPI package cmeel-eigen, whose prefix
-# (<site-packages>/cmeel.prefix) CMake does not search by itself.
-find_package(Eigen3 3.3 QUIET NO_MODULE)
-if(NOT TARGET Eigen3::Eigen)
-  find_package(Python3 COMPONENTS Interpreter QUIET)
-  if(Python3_FOUND)
-    execute_process(
-      COMMAND "${Python3_EXECUTABLE}" -c "import sysconfig,os;print(os.path.join(sysconfig.get_paths()['purelib'],'cmeel.prefix'))"
-      OUTPUT_VARIABLE _cmeel_prefix OUTPUT_STRIP_TRAILING_WHITESPACE)
-    list(APPEND CMAKE_PREFIX_PATH "${_cmeel_prefix}")
-  endif()
-  if(DEFINED ENV{SNNCTRL_CMEEL_PREFIX})
-    list(APPEND CMAKE_PREFIX_PATH "$ENV{SNNCTRL_CMEEL_PREFIX}")
-  endif()
-  find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-endif()
+include(cmake/snnctrl_eigen.cmake)   # explicit location, system package, PyPI cmeel-eigen
 
 add_library(snnctrl_core STATIC
   cpp/src/types.cpp cpp/src/lti.cpp cpp/src/riccati.cpp cpp/src/rng.cpp cpp/src/presets.cpp
