@@ -18,7 +18,7 @@ include(cmake/snnctrl_eigen.cmake)   # explicit location, system package, PyPI c
 add_library(snnctrl_core STATIC
   cpp/src/types.cpp cpp/src/lti.cpp cpp/src/riccati.cpp cpp/src/rng.cpp cpp/src/presets.cpp
   cpp/src/scenario.cpp cpp/src/scenario_io.cpp cpp/src/plant.cpp cpp/src/filters.cpp
-  cpp/src/network.cpp cpp/src/controllers.cpp cpp/src/closed_loop.cpp)
+  cpp/src/network.cpp cpp/src/methods.cpp cpp/src/controllers.cpp cpp/src/closed_loop.cpp)
 target_include_directories(snnctrl_core PUBLIC cpp/include)
 target_link_libraries(snnctrl_core PUBLIC Eigen3::Eigen)
 target_compile_options(snnctrl_core PRIVATE -Wall -Wextra)
@@ -30,7 +30,8 @@ if(SNNCTRL_BUILD_PYTHON)
   find_package(pybind11 CONFIG REQUIRED)
   pybind11_add_module(_core
     cpp/bindings/module.cpp cpp/bindings/bind_lti.cpp cpp/bindings/bind_scenario.cpp
-    cpp/bindings/bind_network.cpp cpp/bindings/bind_closed_loop.cpp)
+    cpp/bindings/bind_network.cpp cpp/bindings/bind_closed_loop.cpp
+    cpp/bindings/bind_methods.cpp)
   target_link_libraries(_core PRIVATE snnctrl_core)
   install(TARGETS _core DESTINATION snnctrl)
 endif()

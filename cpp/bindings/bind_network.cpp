@@ -14,6 +14,4 @@ void bind_network(py::module_& m) {
   });
   m.def("spike_thresholds", &spike_thresholds, py::arg("G"), py::arg("lam"), py::arg("mu"), py::arg("nu"),
         py::arg("divisor") = 2.0);
-  m.def("method_names", &method_names);
-  m.def("is_spiking_method", &is_spiking_method);
 }

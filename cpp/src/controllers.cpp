@@ -6,13 +6,6 @@
 
 namespace snnctrl {
 
-const std::vector<std::string>& method_names() {
-  static const std::vector<std::string> names = {"lqg", "lqr-msif", "snn-lqr-msif", "snn-msif+lqr", "lqr-sif"};
-  return names;
-}
-
-bool is_spiking_method(const std::string& m) { return m.rfind("snn-", 0) == 0; }
-
 Controller::Controller(const Scenario& s, std::string method)
     : method_(std::move(method)), dt_(s.dt), feedback_(s.feedback) {
   s.validate();
@@ -290,14 +283,15 @@ Decoders draw_decoders(const Scenario& s, std::uint64_t seed) {
 }
 
 std::unique_ptr<Controller> make_controller(const Scenario& s, const std::string& method, std::uint64_t seed) {
-  if (method == "lqg") return std::make_unique<FilterLqr>(s, method, FilterKind::Kalman, seed);
-  if (method == "lqr-msif") return std::make_unique<FilterLqr>(s, method, FilterKind::MSIF, seed);
-  if (method == "lqr-sif") return std::make_unique<FilterLqr>(s, method, FilterKind::SIF, seed);
-  if (method == "snn-lqr-msif") return std::make_unique<SpikingController>(s, method, true, seed);
-  if (method == "snn-msif+lqr") return std::make_unique<SpikingController>(s, method, false, seed);
-  std::string known;
-  for (const auto& m : method_names()) known += (known.empty() ? "" : ", ") + m;
-  throw InvalidArgument("method", "unknown method '" + method + "' (known: " + known + ")");
+  const MethodInfo& info = method_info(method);
+  if (info.spiking())
+    return std::make_unique<SpikingController>(s, method, info.architecture == Architecture::SingleNetwork, seed);
+  switch (info.estimator) {
+    case EstimatorKind::Kalman: return std::make_unique<FilterLqr>(s, method, FilterKind::Kalman, seed);
+    case EstimatorKind::MSIF: return std::make_unique<FilterLqr>(s, method, FilterKind::MSIF, seed);
+    case EstimatorKind::SIF: return std::make_unique<FilterLqr>(s, method, FilterKind::SIF, seed);
+  }
+  throw InvalidArgument("method", "no controller for '" + method + "'");
 }
 
 }  // namespace snnctrl

@@ -4,7 +4,7 @@ One C++/Eigen core (``snnctrl._core``) computes everything; this package convert
 numpy arrays and TOML scenarios for it, and adds the CLI, plots and reports.
 """
 
-from .api import decoders, lqr, methods, simulate
+from .api import decoders, lqr, method_info, methods, simulate
 from .errors import ScenarioError, SimulationDiverged
 from .presets import load_scenario, preset_names, preset_text
 from .results import SimulationResult
@@ -15,5 +15,5 @@ __version__ = "0.1.0"
 
 __all__ = [
     "LinearSystem", "Scenario", "ScenarioError", "clohessy_wiltshire", "double_integrator", "mean_motion", "SimulationDiverged", "SimulationResult", "decoders", "load_scenario",
-    "lqr", "methods", "preset_names", "preset_text", "simulate", "__version__",
+    "lqr", "method_info", "methods", "preset_names", "preset_text", "simulate", "__version__",
 ]

@@ -53,7 +53,7 @@ def lqr(A, B, Q, R):
 
 
 def methods():
-    """Names of the closed-loop methods.
+    """Names of the closed-loop methods, in the core registry's order.
 
     Returns
     -------
@@ -61,6 +61,29 @@ def methods():
         ``lqg``, ``lqr-msif``, ``snn-lqr-msif``, ``snn-msif+lqr`` and ``lqr-sif``.
     """
     return list(_core.method_names())
+
+
+def method_info(name):
+    """The core's registry entry of a method.
+
+    Parameters
+    ----------
+    name : str
+        One of :func:`methods`.
+
+    Returns
+    -------
+    MethodInfo
+        ``.name``, ``.label``, ``.spiking``, ``.architecture`` (``"filter+lqr"``,
+        ``"fig2"``, ``"fig3"``), ``.estimator``, ``.uses_delta``, ``.in_default_run``,
+        ``.description``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name (the message lists the known ones).
+    """
+    return _core.method_info(name)
 
 
 def simulate(scenario, method, seed=0, progress=None):
@@ -94,8 +117,7 @@ def simulate(scenario, method, seed=0, progress=None):
     sc = load_scenario(scenario)
     if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0 or seed >= 2**64:
         raise ValueError(f"seed: must be an integer in [0, 2**64), got {seed!r}")
-    if method not in _core.method_names():
-        raise ValueError(f"method: unknown method {method!r} (known: {', '.join(_core.method_names())})")
+    _core.method_info(method)  # ValueError naming the known methods
     every = max(1, sc.steps // 100) if progress is not None else 0
     raw = _core.simulate(sc._core, method, int(seed), progress, every)
     return SimulationResult(raw, sc.t_avg)

@@ -10,9 +10,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .runner import state_labels  # noqa: E402
+from .styles import method_style  # noqa: E402
 
-_STYLES = {"lqg": ("tab:blue", "-"), "lqr-msif": ("tab:red", "-."), "lqr-sif": ("tab:orange", ":"),
-           "snn-lqr-msif": ("k", ":"), "snn-msif+lqr": ("tab:green", "--")}
 
 
 def _grid(n):
@@ -27,7 +26,7 @@ def _per_state_figure(scenario, results, draw, ylabel, title):
     labels = state_labels(scenario)
     fig, axes = _grid(len(labels))
     for m, r in results.items():
-        color, ls = _STYLES.get(m, (None, "-"))
+        color, ls = method_style(m)
         for i, ax in enumerate(axes[: len(labels)]):
             draw(ax, i, r, color, ls)
     for i, ax in enumerate(axes[: len(labels)]):

@@ -10,8 +10,10 @@ from .api import simulate
 from .presets import load_scenario
 from .progress import ProgressBar
 
-#: Methods ``snnctrl run`` uses when none are given.
-DEFAULT_METHODS = ("lqg", "lqr-msif", "snn-lqr-msif", "snn-msif+lqr")
+from . import _core
+
+#: Methods ``snnctrl run`` uses when none are given (the registry's default-run ones).
+DEFAULT_METHODS = tuple(m.name for m in _core.method_registry() if m.in_default_run)
 
 
 def parse_methods(text):

@@ -7,15 +7,12 @@
 #include <vector>
 
 #include "snnctrl/filters.hpp"
+#include "snnctrl/methods.hpp"
 #include "snnctrl/network.hpp"
 #include "snnctrl/riccati.hpp"
 #include "snnctrl/state_buffer.hpp"
 
 namespace snnctrl {
-
-// Names accepted by make_controller, in the order `snnctrl run` uses by default.
-const std::vector<std::string>& method_names();
-bool is_spiking_method(const std::string& method);
 
 class Controller {
  public:
