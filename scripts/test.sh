@@ -1,31 +1,40 @@
 #!/usr/bin/env bash
-# The one test command: installs what the tests need on a fresh machine (Debian
-# packages, the package with its test extras), then runs the ctest and pytest suites.
-# Safe to run again on the same machine.
+# The one test command: installs what the tests need on a fresh machine (Debian's
+# libgtest-dev, the package with its test extras, Eigen from PyPI when the system has
+# none), runs the ctest and pytest suites, then the three install checks of a new user
+# (scripts/check-install.sh: README command, sdist, repaired wheel; system Eigen hidden).
+# Safe to run again on the same machine. SNNCTRL_SKIP_INSTALL_CHECKS=1 skips the last part.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+start=$(date +%s)
 
-need_apt=0
-for pkg in libgtest-dev libeigen3-dev; do
-  dpkg -s "$pkg" >/dev/null 2>&1 || need_apt=1
-done
-if [ "$need_apt" = 1 ]; then
+need_apt=()
+dpkg -s libgtest-dev >/dev/null 2>&1 || need_apt+=(libgtest-dev)
+command -v g++ >/dev/null 2>&1 || need_apt+=(g++)
+if [ "${#need_apt[@]}" -gt 0 ]; then
   SUDO=""
   [ "$(id -u)" = 0 ] || SUDO=sudo
   $SUDO apt-get update -qq
-  $SUDO apt-get install -y -qq libgtest-dev libeigen3-dev g++ >/dev/null
+  $SUDO apt-get install -y -qq "${need_apt[@]}" >/dev/null
 fi
 
 PY=${PYTHON:-python3}
 echo "== installing snnctrl with its test extras"
-"$PY" -m pip install -q --disable-pip-version-check ".[test]"
+"$PY" -m pip install -q --disable-pip-version-check ".[test]" cmeel-eigen 2>&1 | grep -v "^WARNING: Location" || true
+"$PY" -c "import snnctrl" # fails loudly if the install above did
 
 echo "== ctest"
 gen=()
 command -v ninja >/dev/null 2>&1 && gen=(-G Ninja)
-cmake -S . -B build/ctest "${gen[@]}" -DCMAKE_BUILD_TYPE=Release -DSNNCTRL_BUILD_TESTS=ON -DSNNCTRL_BUILD_FMU=ON >/dev/null
+cmake -S . -B build/ctest "${gen[@]}" -DCMAKE_BUILD_TYPE=Release -DSNNCTRL_BUILD_TESTS=ON -DSNNCTRL_BUILD_FMU=ON \
+  -DSNNCTRL_EIGEN_PYTHON="$(command -v "$PY")" >/dev/null
 cmake --build build/ctest -j 2
 ctest --test-dir build/ctest --output-on-failure
 
 echo "== pytest"
 "$PY" -m pytest -q
+
+if [ "${SNNCTRL_SKIP_INSTALL_CHECKS:-0}" != 1 ]; then
+  bash scripts/check-install.sh
+fi
+echo "== all tests passed in $(( $(date +%s) - start )) s"

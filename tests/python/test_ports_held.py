@@ -1,0 +1,18 @@
+"""The session holds Dask's default ports (tests/conftest.py), so the Dask tests prove
+they bind only free ports they looked up."""
+
+import socket
+
+import pytest
+
+from conftest import HELD_PORTS  # noqa: F401  (tests/conftest.py is on sys.path under pytest)
+
+
+@pytest.mark.parametrize("port", [8786, 8787])
+def test_default_dask_port_is_busy_during_the_tests(port):
+    s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    try:
+        with pytest.raises(OSError):
+            s.bind(("127.0.0.1", port))
+    finally:
+        s.close()
