@@ -158,8 +158,9 @@ def test_local_pool_survives_a_dying_worker(tmp_path):
 @pytest.fixture(scope="module")
 def dask_cluster():
     distributed = pytest.importorskip("distributed")
+    # Free ports only: scheduler_port=0, and ":0" for the dashboard (None still binds 8787).
     cluster = distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, host="127.0.0.1",
-                                       dashboard_address=None)
+                                       scheduler_port=0, dashboard_address=":0")
     try:
         yield cluster
     finally:
