@@ -1,0 +1,161 @@
+#include "snnctrl/orbit.hpp"
+
+#include <cmath>
+
+namespace snnctrl {
+
+Vec3 GravityModel::acceleration(const Vec3& r) const {
+  const double r2 = r.squaredNorm(), rn = std::sqrt(r2);
+  Vec3 a = -mu / (r2 * rn) * r;
+  if (j2 != 0) {
+    // Zonal J2 about the inertial z axis.
+    const double z2 = r.z() * r.z() / r2;
+    const double k = -1.5 * j2 * mu * body_radius * body_radius / (r2 * r2 * rn);
+    a += k * Vec3(r.x() * (1 - 5 * z2), r.y() * (1 - 5 * z2), r.z() * (3 - 5 * z2));
+  }
+  return a;
+}
+
+Vec3 GravityModel::difference(const Vec3& r, const Vec3& rho) const {
+  // |r + rho|^2 / |r|^2 = 1 + q; F = (1 + q)^{3/2} - 1 evaluated without cancellation.
+  const double r2 = r.squaredNorm(), rn = std::sqrt(r2);
+  const double q = rho.dot(rho + 2 * r) / r2;
+  const double F = q * (3 + 3 * q + q * q) / (1 + std::pow(1 + q, 1.5));
+  Vec3 d = -mu / (r2 * rn) * (rho - (r + rho) * (F / (1 + F)));
+  if (j2 != 0) {
+    GravityModel central = *this;
+    central.j2 = 0;  // J2's part is small: its plain difference loses nothing that matters
+    d += (acceleration(r + rho) - central.acceleration(r + rho)) - (acceleration(r) - central.acceleration(r));
+  }
+  return d;
+}
+
+Kepler orbit_at_periapsis(double mu, double a, double e, double inclination) {
+  require_positive(mu, "mu");
+  require_positive(a, "orbit_radius");
+  if (!(e >= 0 && e < 1)) throw InvalidArgument("model.eccentricity", "must be in [0, 1)");
+  const double rp = a * (1 - e);
+  const double vp = std::sqrt(mu * (1 + e) / rp);
+  const double ci = std::cos(inclination), si = std::sin(inclination);
+  return {Vec3(rp, 0, 0), Vec3(0, vp * ci, vp * si)};
+}
+
+LvlhFrame lvlh_frame(const Kepler& t, const Vec3& acc) {
+  const Vec3 h = t.r.cross(t.v);
+  const double hn = h.norm(), r2 = t.r.squaredNorm();
+  const Vec3 z = -t.r.normalized();
+  const Vec3 y = -h / hn;
+  LvlhFrame f;
+  f.axes.col(0) = y.cross(z);
+  f.axes.col(1) = y;
+  f.axes.col(2) = z;
+  // Orbit-normal rate h / r^2, plus the roll rate an out-of-plane force causes.
+  f.omega = h / r2 + (std::sqrt(r2) * acc.dot(h / hn) / hn) * t.r.normalized();
+  return f;
+}
+
+TwoBodyRelative::TwoBodyRelative(const GravityModel& g, const Kepler& target0, const Vec& x0)
+    : g_(g), target_(target0) {
+  require_positive(g.mu, "mu");
+  require_shape(x0, 6, 1, "x0");
+  require_finite(x0, "x0");
+  const double r = target0.r.norm(), v2 = target0.v.squaredNorm();
+  const double a = 1 / (2 / r - v2 / g.mu);
+  if (!(a > 0)) throw InvalidArgument("model", "the target orbit must be elliptic");
+  max_substep_ = 2 * M_PI * std::sqrt(a * a * a / g.mu) / 200;
+  set_x_lvlh(x0);
+}
+
+Vec TwoBodyRelative::x_lvlh() const {
+  const LvlhFrame f = lvlh_frame(target_, g_.acceleration(target_.r));
+  Vec x(6);
+  x.head<3>() = f.axes.transpose() * rho_;
+  x.tail<3>() = f.axes.transpose() * (rho_dot_ - f.omega.cross(rho_));
+  return x;
+}
+
+void TwoBodyRelative::set_x_lvlh(const Vec& x) {
+  const LvlhFrame f = lvlh_frame(target_, g_.acceleration(target_.r));
+  rho_ = f.axes * x.head<3>();
+  rho_dot_ = f.axes * x.tail<3>() + f.omega.cross(rho_);
+}
+
+TwoBodyRelative::State TwoBodyRelative::derivative(const State& y, const Vec3& u) const {
+  const Kepler t{y.segment<3>(0), y.segment<3>(3)};
+  const Vec3 rho = y.segment<3>(6);
+  const Vec3 acc = g_.acceleration(t.r);
+  State d;
+  d.segment<3>(0) = t.v;
+  d.segment<3>(3) = acc;
+  d.segment<3>(6) = y.segment<3>(9);
+  // Thrust fixed in the rotating LVLH frame: its inertial direction follows the target.
+  d.segment<3>(9) = g_.difference(t.r, rho) + lvlh_frame(t, acc).axes * u;
+  return d;
+}
+
+// One step of the extrapolated modified midpoint rule (Gragg-Bulirsch-Stoer) with the
+// fixed sequence 2, 4, ..., 12: order 12, no step-size control, so every run takes the
+// same arithmetic path (bit-for-bit reproducible).
+TwoBodyRelative::State TwoBodyRelative::gbs(const State& y0, const Vec3& u, double H) const {
+  constexpr int kLevels = 6;
+  std::array<State, kLevels> T;
+  for (int j = 0; j < kLevels; ++j) {
+    const int n = 2 * (j + 1);
+    const double h = H / n;
+    State zm = y0, z = y0 + h * derivative(y0, u);
+    for (int m = 1; m < n; ++m) {
+      State next = zm + 2 * h * derivative(z, u);
+      zm = z;
+      z = next;
+    }
+    T[j] = 0.5 * (z + zm + h * derivative(z, u));
+    // Neville extrapolation to h -> 0 in powers of h^2.
+    for (int k = j - 1; k >= 0; --k) {
+      const double ratio = double(n) / (2 * (k + 1));
+      T[k] = T[k + 1] + (T[k + 1] - T[k]) / (ratio * ratio - 1);
+    }
+  }
+  return T[0];
+}
+
+void TwoBodyRelative::step(const Vec& u_lvlh, double dt) {
+  require_shape(u_lvlh, 3, 1, "u");
+  require_positive(dt, "dt");
+  const int pieces = static_cast<int>(std::ceil(dt / max_substep_));
+  const double h = dt / pieces;
+  State y;
+  y << target_.r, target_.v, rho_, rho_dot_;
+  const Vec3 u = u_lvlh;
+  for (int i = 0; i < pieces; ++i) y = gbs(y, u, h);
+  target_ = {y.segment<3>(0), y.segment<3>(3)};
+  rho_ = y.segment<3>(6);
+  rho_dot_ = y.segment<3>(9);
+}
+
+std::array<double, 12> TwoBodyRelative::state() const {
+  std::array<double, 12> s;
+  for (int i = 0; i < 3; ++i) {
+    s[i] = target_.r(i);
+    s[3 + i] = target_.v(i);
+    s[6 + i] = rho_(i);
+    s[9 + i] = rho_dot_(i);
+  }
+  return s;
+}
+
+void TwoBodyRelative::set_state(const std::array<double, 12>& s) {
+  for (int i = 0; i < 3; ++i) {
+    target_.r(i) = s[i];
+    target_.v(i) = s[3 + i];
+    rho_(i) = s[6 + i];
+    rho_dot_(i) = s[9 + i];
+  }
+}
+
+double orbital_energy(const GravityModel& g, const Kepler& b) {
+  return 0.5 * b.v.squaredNorm() - g.mu / b.r.norm();
+}
+
+Vec3 angular_momentum(const Kepler& b) { return b.r.cross(b.v); }
+
+}  // namespace snnctrl
