@@ -18,7 +18,8 @@ include(cmake/snnctrl_eigen.cmake)   # explicit location, system package, PyPI c
 add_library(snnctrl_core STATIC
   cpp/src/types.cpp cpp/src/lti.cpp cpp/src/riccati.cpp cpp/src/rng.cpp cpp/src/presets.cpp
   cpp/src/scenario.cpp cpp/src/scenario_io.cpp cpp/src/plant.cpp cpp/src/filters.cpp
-  cpp/src/network.cpp cpp/src/methods.cpp cpp/src/controllers.cpp cpp/src/closed_loop.cpp)
+  cpp/src/network.cpp cpp/src/methods.cpp cpp/src/controllers.cpp cpp/src/closed_loop.cpp
+  cpp/src/loop_rules.cpp)
 target_include_directories(snnctrl_core PUBLIC cpp/include)
 target_link_libraries(snnctrl_core PUBLIC Eigen3::Eigen)
 target_compile_options(snnctrl_core PRIVATE -Wall -Wextra)
@@ -31,8 +32,13 @@ if(SNNCTRL_BUILD_PYTHON)
   pybind11_add_module(_core
     cpp/bindings/module.cpp cpp/bindings/bind_lti.cpp cpp/bindings/bind_scenario.cpp
     cpp/bindings/bind_network.cpp cpp/bindings/bind_closed_loop.cpp
-    cpp/bindings/bind_methods.cpp)
+    cpp/bindings/bind_methods.cpp cpp/bindings/bind_fmu.cpp)
   target_link_libraries(_core PRIVATE snnctrl_core)
+  # modelDescription.xml comes from the FMU's variable table (fmu/, hence SNNCTRL_BUILD_FMU).
+  if(NOT SNNCTRL_BUILD_FMU)
+    message(FATAL_ERROR "SNNCTRL_BUILD_PYTHON=ON needs SNNCTRL_BUILD_FMU=ON (the FMU exporter's XML lives in fmu/)")
+  endif()
+  target_link_libraries(_core PRIVATE snnctrl_fmu_adapter)
   install(TARGETS _core DESTINATION snnctrl)
 endif()
 

@@ -13,10 +13,12 @@ set(SNNCTRL_FMI_HEADERS "${CMAKE_CURRENT_SOURCE_DIR}/third_party/fmi" CACHE PATH
     "Folder with fmi2Functions.h and fmi3Functions.h (default: the vendored copies)")
 set(SNNCTRL_FMU_BINARY_DIR "${CMAKE_BINARY_DIR}/fmu_binaries")
 
-# The model adapter and the FMI-neutral part of the glue, hidden symbols, PIC.
+# The variable table and modelDescription.xml writer, the model adapters and the
+# FMI-neutral part of the glue; hidden symbols, PIC. The Python module links it too
+# (cpp/bindings/bind_fmu.cpp: the exporter takes the XML from here).
 add_library(snnctrl_fmu_adapter STATIC
-  src/model.cpp src/resources.cpp src/scenario_model.cpp src/controller_model.cpp src/plant_model.cpp
-  src/glue_common.cpp src/glue_state.cpp)
+  src/variables.cpp src/model_description.cpp src/model.cpp src/resources.cpp src/scenario_model.cpp
+  src/controller_model.cpp src/plant_model.cpp src/glue_common.cpp src/glue_state.cpp)
 target_include_directories(snnctrl_fmu_adapter PUBLIC src)
 target_link_libraries(snnctrl_fmu_adapter PUBLIC snnctrl_core)
 target_compile_options(snnctrl_fmu_adapter PRIVATE -Wall -Wextra)

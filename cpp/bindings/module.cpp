@@ -10,6 +10,7 @@ void bind_scenario(py::module_& m);
 void bind_network(py::module_& m);
 void bind_closed_loop(py::module_& m);
 void bind_methods(py::module_& m);
+void bind_fmu(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "C++ core of snnctrl (Eigen). Use the snnctrl package, not this module.";
@@ -32,4 +33,5 @@ PYBIND11_MODULE(_core, m) {
   bind_network(m);
   bind_closed_loop(m);
   bind_methods(m);
+  bind_fmu(m);
 }

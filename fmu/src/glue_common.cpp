@@ -7,9 +7,19 @@
 
 namespace snnctrl::fmu {
 
+const LogCategory kLogCategories[3] = {
+    {"logStatusError", "errors: bad calls, bad values, failed steps (always logged)"},
+    {"logStatusWarning", "warnings (always logged)"},
+    {"logCalls", "a trace of the FMI calls (debug logging)"},
+};
+
 namespace {
-const char* const kLogCategories[] = {"logStatusError", "logStatusWarning", "logCalls"};
+bool is_log_category(const std::string& name) {
+  for (const LogCategory& c : kLogCategories)
+    if (name == c.name) return true;
+  return false;
 }
+}  // namespace
 
 const std::initializer_list<Phase> kReadable = {Phase::InitializationMode, Phase::StepComplete, Phase::Terminated,
                                                 Phase::Error};
@@ -47,7 +57,8 @@ void Instance::open(const char* instance_name, const char* xml_guid, const char*
   name = instance_name;
   guid = own_guid;
   debug_logging = logging_on;
-  if (logging_on) debug_categories = {std::begin(kLogCategories), std::end(kLogCategories)};
+  if (logging_on)
+    for (const LogCategory& c : kLogCategories) debug_categories.insert(c.name);
   resources = std::move(res);
   model = kind == "controller" ? make_controller_model(resources) : make_plant_model(resources);
   index_variables();
@@ -56,10 +67,11 @@ void Instance::open(const char* instance_name, const char* xml_guid, const char*
 void Instance::set_debug_logging(bool on, std::size_t n, const char* const categories[]) {
   if (n > 0 && !categories) throw ModelError("null categories array");
   std::set<std::string> chosen;
-  if (n == 0) chosen.insert(std::begin(kLogCategories), std::end(kLogCategories));
+  if (n == 0)
+    for (const LogCategory& c : kLogCategories) chosen.insert(c.name);
   for (std::size_t i = 0; i < n; ++i) {
     const std::string cat = categories[i] ? categories[i] : "";
-    if (std::find(std::begin(kLogCategories), std::end(kLogCategories), cat) == std::end(kLogCategories))
+    if (!is_log_category(cat))
       throw ModelError("unknown log category '" + cat + "' (known: logStatusError, logStatusWarning, logCalls)");
     chosen.insert(cat);
   }

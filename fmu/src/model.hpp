@@ -10,22 +10,9 @@
 
 #include "snnctrl/state_buffer.hpp"
 #include "resources.hpp"
+#include "variables.hpp"
 
 namespace snnctrl::fmu {
-
-enum class VarType { Float64, Int32, UInt64 };  // FMI 2: Real, Integer, Integer (>= 0)
-enum class Causality { Parameter, CalculatedParameter, Input, Output };
-
-struct Variable {
-  std::string name;     // FMI 3 name; FMI 2 names vector elements name[1..n]
-  unsigned vr = 0;      // see value_references.hpp
-  VarType type = VarType::Float64;
-  Causality causality = Causality::Output;
-  long rows = 1, cols = 1;
-  int ndims = 0;        // 0 scalar, 1 vector, 2 matrix (FMI 3 only)
-  bool fmi3_only = false;  // matrices, x0/xhat0 and the gain: FMI 3 array variables only
-  std::size_t size() const { return static_cast<std::size_t>(rows * cols); }
-};
 
 // What the adapter reports about a bad value or a failed step. The glue turns it, and
 // anything else the core throws (snnctrl::InvalidArgument, SimulationDiverged,
@@ -71,9 +58,6 @@ class Model {
  protected:
   std::vector<Variable> vars_;
 };
-
-// "z[2]" (1-based, as in FMI 2 names) or "A[1,2]" for error messages.
-std::string element_name(const Variable& v, std::size_t i);
 
 // The adapter of the kind named in resources/fmu.txt ("controller" or "plant");
 // throws ModelError or snnctrl::InvalidArgument on bad resources.

@@ -1,8 +1,12 @@
-// The files an snnctrl FMU carries in resources/: fmu.txt (kind, method, GUID) and
-// scenario.txt (the core's plain-text scenario, snnctrl::scenario_to_text).
+// The files an snnctrl FMU carries in resources/: fmu.txt (kind, method, FMI version,
+// GUID, default seed) and scenario.txt (the core's plain-text scenario,
+// snnctrl::scenario_to_text).
 #pragma once
+#include <cstdint>
 #include <map>
 #include <string>
+
+#include "variables.hpp"
 
 namespace snnctrl::fmu {
 
@@ -20,5 +24,9 @@ std::string uri_to_path(const std::string& uri);
 // Reads both files from the folder named by the resource URI; throws ModelError naming
 // the file and the problem.
 Resources load_resources(const std::string& resource_uri);
+
+// The text of resources/fmu.txt that load_resources reads (written by the exporter).
+std::string resources_config_text(Kind kind, const std::string& method, int fmi_version, const std::string& guid,
+                                  std::uint64_t seed);
 
 }  // namespace snnctrl::fmu

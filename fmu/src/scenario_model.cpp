@@ -3,113 +3,149 @@
 #include <cmath>
 
 #include "snnctrl/scenario_io.hpp"
-#include "value_references.hpp"
 
 namespace snnctrl::fmu {
 
-ScenarioModel::ScenarioModel(const Resources& res) : base_(scenario_from_text(res.scenario_text)) {}
+namespace {
 
-void ScenarioModel::check_sizes() const {
-  const long n = static_cast<long>(vr::max_vector_length);
-  if (base_.model.nx() > n || base_.model.nz() > n || base_.model.nu() > n)
-    throw ModelError("scenario: at most 1000 states, inputs and measurements are supported");
+// The accessors only locate a field; reading through them does not change it.
+Values& mutable_values(const Values& v) { return const_cast<Values&>(v); }
+
+}  // namespace
+
+ScenarioModel::ScenarioModel(const Resources& res, Kind kind, const std::string& method)
+    : base_(scenario_from_text(res.scenario_text)),
+      ctx_(make_context(kind, base_, method)),
+      default_seed_(std::stoull(res.get("seed"))) {
+  vars_ = fmu_variables(ctx_, base_);
+  v_ = initial_values(ctx_, base_, default_seed_);
 }
 
-void ScenarioModel::add(const char* name, unsigned ref, VarType t, Causality c, long rows, long cols, int ndims,
-                        bool fmi3_only) {
-  vars_.push_back(Variable{name, ref, t, c, rows, cols, ndims, fmi3_only});
+void ScenarioModel::require_built() const {
+  if (!built())
+    throw ModelError(std::string("the ") + kind_name(ctx_.kind) +
+                     " is not initialised (call exitInitializationMode first)");
 }
 
-void ScenarioModel::add_system_matrices() {
-  const long nx = base_.model.nx(), nu = base_.model.nu(), nz = base_.model.nz();
-  const auto F = VarType::Float64;
-  const auto P = Causality::Parameter;
-  add("A", vr::A, F, P, nx, nx, 2, true);
-  add("B", vr::B, F, P, nx, nu, 2, true);
-  add("C", vr::C, F, P, nz, nx, 2, true);
-  add("Q", vr::Q, F, P, nx, nx, 2, true);
-  add("R", vr::R, F, P, nz, nz, 2, true);
+namespace {
+bool computed(const Variable& v) {
+  return v.causality == Causality::Output || v.causality == Causality::CalculatedParameter;
 }
-
-double* ScenarioModel::param(unsigned ref, std::size_t i) {
-  switch (ref) {
-    case vr::A: return s_.model.A.data() + i;
-    case vr::B: return s_.model.B.data() + i;
-    case vr::C: return s_.model.C.data() + i;
-    case vr::Q: return s_.noise.Q.data() + i;
-    case vr::R: return s_.noise.R.data() + i;
-    default: return nullptr;
-  }
-}
+}  // namespace
 
 double ScenarioModel::get_float(const Variable& v, std::size_t i) {
-  if (const double* p = param(v.vr, i)) return *p;
-  return get_signal(v, i);
+  if (computed(v)) {
+    require_built();
+    refresh(v);
+  }
+  return v.spec->f64(v_)[i];
 }
 
 void ScenarioModel::set_float(const Variable& v, std::size_t i, double x) {
   if (!std::isfinite(x)) throw ModelError(element_name(v, i) + ": not a finite number");
-  if (double* p = param(v.vr, i))
-    *p = x;
-  else
-    set_signal(v, i, x);
+  v.spec->f64(v_)[i] = x;
 }
 
 std::int64_t ScenarioModel::get_int(const Variable& v, std::size_t) {
-  throw ModelError(v.name + ": not an Int32 variable");
+  if (computed(v)) require_built();
+  return *v.spec->i32(v_);
 }
 
-void ScenarioModel::set_int(const Variable& v, std::size_t, std::int64_t) { throw ModelError(v.name + ": cannot be set"); }
-
-std::uint64_t ScenarioModel::get_uint(const Variable& v, std::size_t) {
-  if (v.vr != vr::seed) throw ModelError(v.name + ": not a UInt64 variable");
-  return seed_;
+void ScenarioModel::set_int(const Variable& v, std::size_t, std::int64_t x) {
+  if (x < v.spec->lo || x > v.spec->hi)
+    throw ModelError(v.name + ": must " + v.spec->range + ", got " + std::to_string(x));
+  *v.spec->i32(v_) = static_cast<int>(x);
 }
 
-void ScenarioModel::set_uint(const Variable& v, std::size_t, std::uint64_t x) {
-  if (v.vr != vr::seed) throw ModelError(v.name + ": cannot be set");
-  seed_ = x;
+std::uint64_t ScenarioModel::get_uint(const Variable& v, std::size_t) { return *v.spec->u64(v_); }
+
+void ScenarioModel::set_uint(const Variable& v, std::size_t, std::uint64_t x) { *v.spec->u64(v_) = x; }
+
+void ScenarioModel::put_values(ByteWriter& w, Causality c) const {
+  Values& values = mutable_values(v_);
+  for (const Variable& v : vars_) {
+    if (v.causality != c) continue;
+    switch (v.type) {
+      case VarType::Float64:
+        for (std::size_t i = 0; i < v.size(); ++i) w.put(v.spec->f64(values)[i]);
+        break;
+      case VarType::Int32: w.raw(*v.spec->i32(values)); break;
+      case VarType::UInt64: w.raw(*v.spec->u64(values)); break;
+    }
+  }
+}
+
+void ScenarioModel::get_values(ByteReader& r, Causality c, Values& into) const {
+  for (const Variable& v : vars_) {
+    if (v.causality != c) continue;
+    switch (v.type) {
+      case VarType::Float64:
+        for (std::size_t i = 0; i < v.size(); ++i) r.get(v.spec->f64(into)[i]);
+        break;
+      case VarType::Int32: r.raw(*v.spec->i32(into)); break;
+      case VarType::UInt64: r.raw(*v.spec->u64(into)); break;
+    }
+  }
 }
 
 std::string ScenarioModel::params_blob() const {
   ByteWriter w;
-  w.raw(seed_);
-  put_params(w);
+  put_values(w, Causality::Parameter);
   return w.bytes();
 }
 
 void ScenarioModel::apply_params(const std::string& blob) {
   ByteReader r(blob.data(), blob.size());
-  Scenario s = s_;
-  std::uint64_t seed = 0;
-  r.raw(seed);
-  get_params(r, s);
+  Values v = v_;
+  get_values(r, Causality::Parameter, v);
   if (!r.done()) throw ModelError("FMU state: parameters do not match this FMU");
-  s_ = s;
-  seed_ = seed;
+  v_ = std::move(v);
 }
 
-void ScenarioModel::get_matrix(ByteReader& r, Mat& m) {
-  const long rows = m.rows(), cols = m.cols();
-  r.get(m);
-  if (m.rows() != rows || m.cols() != cols) throw ModelError("FMU state: matrix sizes do not match this FMU");
+void ScenarioModel::save(ByteWriter& w) const {
+  put_blob(w, params_blob());
+  put_values(w, Causality::Input);
+  w.raw(static_cast<char>(built() ? 1 : 0));
+  if (!built()) return;
+  put_blob(w, built_params_);
+  put_values(w, Causality::Output);
+  ByteWriter core;
+  save_core(core);
+  put_blob(w, core.bytes());
 }
 
-void ScenarioModel::get_vector(ByteReader& r, Vec& v) {
-  const long n = v.size();
-  r.get(v);
-  if (v.size() != n) throw ModelError("FMU state: parameters do not match this FMU");
+void ScenarioModel::load(ByteReader& r) {
+  const std::string params = get_blob(r);
+  Values signals = v_;
+  get_values(r, Causality::Input, signals);
+  char is_built = 0;
+  r.raw(is_built);
+  std::string built_params, core;
+  if (is_built) {
+    built_params = get_blob(r);
+    get_values(r, Causality::Output, signals);
+    core = get_blob(r);
+  }
+  apply_params(params);
+  if (is_built)
+    load_core(built_params, core);  // may rebuild, which rewrites the signals
+  else
+    unbuild();
+  signals.s = v_.s;
+  signals.seed = v_.seed;
+  signals.Kc = v_.Kc;
+  v_ = std::move(signals);
+}
+
+void ScenarioModel::reset() {
+  unbuild();
+  v_ = initial_values(ctx_, base_, default_seed_);
 }
 
 Scenario ScenarioModel::scenario_to_build() const {
-  Scenario s = s_;
-  s.model = LinearModel(s_.model.A, s_.model.B, s_.model.C);
+  Scenario s = v_.s;
+  s.model = LinearModel(v_.s.model.A, v_.s.model.B, v_.s.model.C);
   return s;
-}
-
-void ScenarioModel::reset_params() {
-  s_ = base_;
-  seed_ = default_seed_;
 }
 
 }  // namespace snnctrl::fmu

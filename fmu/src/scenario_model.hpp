@@ -1,8 +1,7 @@
-// What the controller and plant adapters share: the scenario of the resources and its
-// copy with the parameters set through the FMI, the seed, the variable table, the
-// Float64 parameters as fields of that scenario (one table for get and set), and the
-// parameters' bytes in the FMU state. Each adapter adds its core object, its inputs and
-// outputs. Variables are told apart by value reference (value_references.hpp).
+// What the controller and plant adapters share: the scenario of the resources, the
+// variables of the FMU (variables.hpp) and their values, get and set through the table's
+// accessors, and the FMU state bytes of the parameters and signals. Each adapter adds
+// its core object: how to build it, step it and save its dynamic state.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -15,51 +14,49 @@ namespace snnctrl::fmu {
 class ScenarioModel : public Model {
  public:
   double dt() const final { return base_.dt; }
-  // A Float64 variable is a scenario field (param()) or an input or output (the signals).
   double get_float(const Variable& v, std::size_t i) final;
   void set_float(const Variable& v, std::size_t i, double x) final;
-  // No Int32 variables unless the adapter has some.
-  std::int64_t get_int(const Variable& v, std::size_t i) override;
-  void set_int(const Variable& v, std::size_t i, std::int64_t x) override;
-  // The one UInt64 variable: the seed.
+  std::int64_t get_int(const Variable& v, std::size_t i) final;
+  void set_int(const Variable& v, std::size_t i, std::int64_t x) final;
   std::uint64_t get_uint(const Variable& v, std::size_t i) final;
   void set_uint(const Variable& v, std::size_t i, std::uint64_t x) final;
+  // Parameters, inputs, and once built the outputs and the core object's state.
+  void save(ByteWriter& w) const final;
+  void load(ByteReader& r) final;
+  void reset() final;
 
  protected:
-  explicit ScenarioModel(const Resources& res);
-  // Throws unless the states, inputs and measurements fit their value-reference blocks.
-  void check_sizes() const;
-  void add(const char* name, unsigned ref, VarType t, Causality c, long rows = 1, long cols = 1, int ndims = 0,
-           bool fmi3_only = false);
-  // A, B, C, Q, R: FMI 3 array parameters of both adapters.
-  void add_system_matrices();
+  // kind and method: from resources/fmu.txt (the method is ignored for the plant).
+  ScenarioModel(const Resources& res, Kind kind, const std::string& method);
 
-  // Element i of the field of s_ behind Float64 parameter `ref` (here the system
-  // matrices); null when `ref` is not a parameter.
-  virtual double* param(unsigned ref, std::size_t i);
-  virtual double get_signal(const Variable& v, std::size_t i) = 0;
-  virtual void set_signal(const Variable& v, std::size_t i, double x) = 0;
+  // Before an output or calculated parameter is read (the model is built): the
+  // adapter may bring it up to date.
+  virtual void refresh(const Variable&) {}
+  // The core object's bytes, and its restoration: rebuild it from the parameters
+  // `built_params` it was built with where they differ, then load `bytes`.
+  virtual void save_core(ByteWriter& w) const = 0;
+  virtual void load_core(const std::string& built_params, const std::string& bytes) = 0;
 
-  // The parameters as bytes: the seed, then put_params. apply_params reads them back
-  // through get_params and changes nothing unless all of them fit this FMU.
+  // The parameters as bytes (table order). apply_params reads them back and changes
+  // nothing unless all of them fit this FMU.
   std::string params_blob() const;
   void apply_params(const std::string& blob);
-  virtual void put_params(ByteWriter& w) const = 0;
-  virtual void get_params(ByteReader& r, Scenario& s) const = 0;
-  // These two throw unless the matrix (the vector) keeps its size.
-  static void get_matrix(ByteReader& r, Mat& m);
-  static void get_vector(ByteReader& r, Vec& v);
 
-  // s_ with the model made again from the matrices set through the FMI, which checks
-  // their shapes before the core object is built.
+  // The scenario of the parameters, with the model made again from the matrices set
+  // through the FMI (which checks their shapes).
   Scenario scenario_to_build() const;
-  // Parameters back to their start values.
-  void reset_params();
+  // "the controller is not initialised ..." unless built().
+  void require_built() const;
 
   const Scenario base_;
-  Scenario s_;
-  std::uint64_t default_seed_ = 0, seed_ = 0;
+  const Context ctx_;
+  const std::uint64_t default_seed_;
+  Values v_;                  // the current values of every variable
   std::string built_params_;  // params_blob() when the core object was built
+
+ private:
+  void put_values(ByteWriter& w, Causality c) const;
+  void get_values(ByteReader& r, Causality c, Values& into) const;
 };
 
 }  // namespace snnctrl::fmu

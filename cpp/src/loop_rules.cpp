@@ -1,0 +1,22 @@
+#include "snnctrl/loop_rules.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+namespace snnctrl {
+
+double divergence_bound(const Scenario& s) { return s.divergence_limit * std::max(1.0, s.x0.cwiseAbs().maxCoeff()); }
+
+const char* state_divergence(double xi, double bound) {
+  if (!std::isfinite(xi)) return "true state is not finite";
+  if (std::abs(xi) > bound) return "|x| exceeds divergence_limit";
+  return nullptr;
+}
+
+double active_fraction(const std::vector<int>& fired, int n_neurons) {
+  const std::set<int> distinct(fired.begin(), fired.end());
+  return static_cast<double>(distinct.size()) / n_neurons;
+}
+
+}  // namespace snnctrl
