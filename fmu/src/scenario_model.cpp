@@ -11,12 +11,17 @@ namespace {
 // The accessors only locate a field; reading through them does not change it.
 Values& mutable_values(const Values& v) { return const_cast<Values&>(v); }
 
+// Outputs and calculated parameters exist once the core object does.
+bool computed(const Variable& v) {
+  return v.causality == Causality::Output || v.causality == Causality::CalculatedParameter;
+}
+
 }  // namespace
 
 ScenarioModel::ScenarioModel(const Resources& res, Kind kind, const std::string& method)
     : base_(scenario_from_text(res.scenario_text)),
       ctx_(make_context(kind, base_, method)),
-      default_seed_(std::stoull(res.get("seed"))) {
+      default_seed_(res.get_uint("seed")) {
   vars_ = fmu_variables(ctx_, base_);
   v_ = initial_values(ctx_, base_, default_seed_);
 }
@@ -26,12 +31,6 @@ void ScenarioModel::require_built() const {
     throw ModelError(std::string("the ") + kind_name(ctx_.kind) +
                      " is not initialised (call exitInitializationMode first)");
 }
-
-namespace {
-bool computed(const Variable& v) {
-  return v.causality == Causality::Output || v.causality == Causality::CalculatedParameter;
-}
-}  // namespace
 
 double ScenarioModel::get_float(const Variable& v, std::size_t i) {
   if (computed(v)) {
