@@ -1,6 +1,7 @@
 #include "resources.hpp"
 
 #include <cctype>
+#include <charconv>
 #include <fstream>
 #include <sstream>
 
@@ -12,6 +13,15 @@ std::string Resources::get(const std::string& key) const {
   auto it = config.find(key);
   if (it == config.end()) throw ModelError("resources/fmu.txt: missing key '" + key + "'");
   return it->second;
+}
+
+std::uint64_t Resources::get_uint(const std::string& key) const {
+  const std::string text = get(key);
+  std::uint64_t v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (text.empty() || ec != std::errc() || end != text.data() + text.size())
+    throw ModelError("resources/fmu.txt: " + key + " '" + text + "' is not a whole number >= 0");
+  return v;
 }
 
 namespace {
@@ -84,6 +94,14 @@ Resources load_resources(const std::string& resource_uri) {
   if (r.get("format") != "1") throw ModelError("resources/fmu.txt: unsupported format " + r.get("format"));
   r.scenario_text = read_file(r.dir + "/scenario.txt");
   return r;
+}
+
+std::string resources_config_text(Kind kind, const std::string& method, int fmi_version, const std::string& guid,
+                                  std::uint64_t seed) {
+  std::string t = "# snnctrl FMU resources\nformat 1\nkind " + std::string(kind_name(kind)) + "\nfmi " +
+                  std::to_string(fmi_version) + "\nguid " + guid + "\nseed " + std::to_string(seed) + "\n";
+  if (kind == Kind::Controller) t += "method " + method + "\n";
+  return t;
 }
 
 }  // namespace snnctrl::fmu
