@@ -10,7 +10,8 @@ import pytest
 
 import snnctrl
 from snnctrl.reproduce import build_experiments, execute, spec_key, summarize, t_quantile
-from snnctrl.reproduce.executor import Interrupted, RunCache
+from snnctrl.reproduce.cache import RunCache
+from snnctrl.reproduce.executor import Interrupted
 from snnctrl.reproduce.worker import run_spec
 
 

@@ -4,6 +4,7 @@ import sys
 import time
 
 from ..reproduce import experiments as X
+from ..reproduce.sweep import CASES, FAMILIES
 
 
 def register(sub):
@@ -33,9 +34,9 @@ def register(sub):
     p.add_argument("--dask", metavar="ADDRESS", default=None,
                    help="run on a dask.distributed scheduler, e.g. tcp://host:8786, instead of the local pool")
     p.add_argument("--cases", metavar="C1,C2", default=None,
-                   help=f"case studies (default all: {','.join(X.CASES)})")
+                   help=f"case studies (default all: {','.join(CASES)})")
     p.add_argument("--families", metavar="F1,F2", default=None,
-                   help=f"preset families (default every one that exists: {','.join(X.FAMILIES)})")
+                   help=f"preset families (default every one that exists: {','.join(FAMILIES)})")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -97,6 +98,9 @@ def run(args):
     int
         Exit status (130 when interrupted).
     """
+    import matplotlib
+
+    matplotlib.use("Agg")  # the report draws to files; the CLI, not the library, picks the backend
     from ..reproduce.executor import Interrupted, execute
     from ..reproduce.report import write_report
 

@@ -3,22 +3,22 @@
 Statistics figures (distributions over seeds, error versus N, the mu-nu map, rates
 after silencing, the decoder-scale trade-off) take summaries computed from the cached
 run metrics; time-series figures (controlled states, estimation errors, spike rasters)
-take one representative run simulated in the parent process. Every function returns a
+take one representative run of an experiment's own specs. Every function returns a
 matplotlib Figure; :func:`save` writes and closes it.
+
+matplotlib is imported inside the functions, so importing this module (or the
+package) neither imports it nor chooses a backend: that is the caller's business
+(``snnctrl reproduce`` selects Agg).
 """
 
 import pathlib
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from .core_rules import silenced_count, step_of
 
-from .. import plots  # noqa: E402
-
+#: Colour of each preset family (methods take theirs from :func:`snnctrl.styles.method_style`).
 FAMILY_COLORS = {"corrected": "tab:blue", "paper-code": "tab:red", "scaled": "tab:green"}
-METHOD_COLORS = {"lqg": "tab:blue", "lqr-msif": "tab:orange", "snn-lqr-msif": "k", "snn-msif+lqr": "tab:green"}
 #: Resolution of the written PNGs.
 DPI = 90
 
@@ -33,9 +33,7 @@ def save(fig, path):
     Parameters
     ----------
     fig : matplotlib.figure.Figure
-        The figure.
     path : str or pathlib.Path
-        Target file.
 
     Returns
     -------
@@ -44,6 +42,8 @@ def save(fig, path):
     path = pathlib.Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=DPI)
+    import matplotlib.pyplot as plt
+
     plt.close(fig)
     return path
 
@@ -59,16 +59,15 @@ def states_figure(scenario, results, title):
     Parameters
     ----------
     scenario : Scenario
-        Scenario of the run.
     results : dict
-        Method name to SimulationResult.
     title : str
-        Figure title.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
+    from .. import plots
+
     return _titled(plots.plot_states(scenario, results), title)
 
 
@@ -78,16 +77,15 @@ def errors_figure(scenario, results, title):
     Parameters
     ----------
     scenario : Scenario
-        Scenario of the run.
     results : dict
-        Method name to SimulationResult.
     title : str
-        Figure title.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
+    from .. import plots
+
     return _titled(plots.plot_estimation_errors(scenario, results), title)
 
 
@@ -97,11 +95,9 @@ def spikes_figure(scenario, result, title, marks=None, zoom=None):
     Parameters
     ----------
     scenario : Scenario
-        Scenario of the run.
     result : SimulationResult
         A spiking run.
     title : str
-        Figure title.
     marks : list of float, optional
         Times (s) to mark (outliers, silencing events).
     zoom : int, optional
@@ -111,6 +107,8 @@ def spikes_figure(scenario, result, title, marks=None, zoom=None):
     -------
     matplotlib.figure.Figure
     """
+    import matplotlib.pyplot as plt
+
     marks = list(marks or [])
     nz = len(marks) if zoom else 0
     fig = plt.figure(figsize=(11, 5.2 if not nz else 7.6))
@@ -130,7 +128,7 @@ def spikes_figure(scenario, result, title, marks=None, zoom=None):
             ax.axvline(t / scenario.dt, color="tab:red", lw=0.8, alpha=0.6)
     ax2.grid(True, alpha=0.3)
     for j, t in enumerate(marks if nz else []):
-        kk = int(round(t / scenario.dt))
+        kk = step_of(scenario, t)
         lo, hi = kk - zoom, kk + 2 * zoom
         a = fig.add_subplot(gs[2, j])
         b = fig.add_subplot(gs[3, j], sharex=a)
@@ -162,12 +160,13 @@ def distribution_figure(state_labels, groups, paper, title):
     paper : dict
         Method to the paper's values per state (may lack methods).
     title : str
-        Figure title.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
+    import matplotlib.pyplot as plt
+
     n = len(state_labels)
     cols = 3 if n > 2 else n
     rows = int(np.ceil(n / cols))
@@ -210,7 +209,6 @@ def network_size_figure(case, curves, claims=None):
     Parameters
     ----------
     case : str
-        Case study (title).
     curves : list of dict
         Per family: ``family``, ``N`` (list), ``mean``, ``ci_low``, ``ci_high``,
         ``median``, ``fail`` (share of seeds that diverged), ``reference`` (mean
@@ -222,6 +220,8 @@ def network_size_figure(case, curves, claims=None):
     -------
     matplotlib.figure.Figure
     """
+    import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(figsize=(8, 4.4))
     for i, c in enumerate(curves):
         col = _color(c["family"], i)
@@ -258,7 +258,6 @@ def munu_figure(title, mu_mults, nu_mults, normalized, spike_percent, failed, mu
     Parameters
     ----------
     title : str
-        Figure title.
     mu_mults, nu_mults : list of float
         Multipliers of the preset's mu (rows) and nu (columns).
     normalized : numpy.ndarray
@@ -274,6 +273,8 @@ def munu_figure(title, mu_mults, nu_mults, normalized, spike_percent, failed, mu
     -------
     matplotlib.figure.Figure
     """
+    import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(figsize=(6.6, 5.4))
     data = np.log10(np.where(np.isfinite(normalized) & (normalized > 0), normalized, np.nan))
     im = ax.imshow(data, origin="lower", cmap="viridis", aspect="auto")
@@ -305,7 +306,6 @@ def silencing_figure(title, phases, series):
     Parameters
     ----------
     title : str
-        Figure title.
     phases : list of str
         Phase labels (e.g. ``"0-2 s, 0 % off"``).
     series : list of dict
@@ -316,6 +316,8 @@ def silencing_figure(title, phases, series):
     -------
     matplotlib.figure.Figure
     """
+    import matplotlib.pyplot as plt
+
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 3.8))
     x = np.arange(len(phases))
     for i, s in enumerate(series):
@@ -342,13 +344,11 @@ def silencing_timeseries_figure(scenario, silenced, intact, times, fractions, ti
     Parameters
     ----------
     scenario : Scenario
-        The scenario (without the silencing override).
     silenced, intact : SimulationResult
         The run with silencing and the same seed without.
     times, fractions : list of float
         Silencing events.
     title : str
-        Figure title.
     bin_s : float, optional
         Bin width of the rate (default: 1/50 of the run).
 
@@ -356,6 +356,8 @@ def silencing_timeseries_figure(scenario, silenced, intact, times, fractions, ti
     -------
     matplotlib.figure.Figure
     """
+    import matplotlib.pyplot as plt
+
     T = silenced.t[-1]
     bin_s = bin_s or T / 50
     edges = np.arange(0, T + bin_s, bin_s)
@@ -369,7 +371,7 @@ def silencing_timeseries_figure(scenario, silenced, intact, times, fractions, ti
         off = np.zeros_like(mid)
         for t, f in zip(times, frac):
             off[mid >= t] = f
-        n_act = N - np.round(off * N)
+        n_act = N - np.array([silenced_count(f, N) for f in off])
         a.step(mid, counts / (n_act * bin_s), where="mid", color=col, label=lab)
         err = np.linalg.norm(r.x - r.x_hat, axis=1)
         b.plot(r.t[1:], err[1:], color=col, lw=0.8, label=lab)
@@ -399,7 +401,6 @@ def boxes_figure(title, groups, ylabel):
     Parameters
     ----------
     title : str
-        Figure title.
     groups : list of (str, str, numpy.ndarray)
         ``(family, method, values)``.
     ylabel : str
@@ -409,6 +410,8 @@ def boxes_figure(title, groups, ylabel):
     -------
     matplotlib.figure.Figure
     """
+    import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(figsize=(max(6, 0.9 * len(groups)), 4))
     data = [np.asarray(v, float)[np.isfinite(v)] for _, _, v in groups]
     bp = ax.boxplot([d if d.size else [np.nan] for d in data], patch_artist=True)
@@ -431,7 +434,6 @@ def tradeoff_figure(title, curves):
     Parameters
     ----------
     title : str
-        Figure title.
     curves : list of dict
         ``family``, ``preset``, ``labels`` (per point), ``spikes`` / ``spikes_std`` (%),
         ``err`` / ``err_std`` (overall averaged error).
@@ -440,6 +442,8 @@ def tradeoff_figure(title, curves):
     -------
     matplotlib.figure.Figure
     """
+    import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(figsize=(7.5, 4.6))
     for i, c in enumerate(curves):
         col = _color(c["family"], i)

@@ -24,6 +24,8 @@ import time
 
 import numpy as np
 
+from .core_rules import silenced_count, step_of
+
 #: Bump when the metrics a run returns change meaning; it is part of every cache key.
 METRICS_VERSION = 1
 
@@ -64,7 +66,6 @@ def scenario_of(spec):
     Parameters
     ----------
     spec : dict
-        Run spec.
 
     Returns
     -------
@@ -73,14 +74,24 @@ def scenario_of(spec):
     return _scenario(spec["preset"], json.dumps(spec.get("overrides") or {}, sort_keys=True))
 
 
-def _clean(x):
-    """JSON-safe value: NaN/Inf become None, numpy scalars and arrays become Python."""
+def json_clean(x):
+    """JSON-safe value: NaN/Inf become None, numpy scalars and arrays become Python.
+
+    Parameters
+    ----------
+    x : object
+        Nested dicts, lists, numbers.
+
+    Returns
+    -------
+    object
+    """
     if isinstance(x, dict):
-        return {k: _clean(v) for k, v in x.items()}
+        return {k: json_clean(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
-        return [_clean(v) for v in x]
+        return [json_clean(v) for v in x]
     if isinstance(x, np.ndarray):
-        return _clean(x.tolist())
+        return json_clean(x.tolist())
     if isinstance(x, (np.floating, float)):
         x = float(x)
         return x if math.isfinite(x) else None
@@ -103,6 +114,29 @@ def _test_hooks(hooks):
         time.sleep(float(hooks["sleep"]))
 
 
+def simulate_spec(spec):
+    """The scenario of a run spec and its full simulation (time series included).
+
+    Parameters
+    ----------
+    spec : dict
+
+    Returns
+    -------
+    scenario : Scenario
+    result : SimulationResult
+
+    Raises
+    ------
+    SimulationDiverged
+        When the run diverges.
+    """
+    from ..api import simulate
+
+    sc = scenario_of(spec)
+    return sc, simulate(sc, spec["method"], seed=int(spec["seed"]))
+
+
 def run_spec(spec):
     """Simulate one run spec and return its metrics.
 
@@ -122,16 +156,14 @@ def run_spec(spec):
         ``extras`` (dict), ``core`` (fingerprint of the build that ran it); for a
         diverged run ``message`` and ``step`` instead of the metrics.
     """
-    from ..api import simulate
     from ..errors import SimulationDiverged
 
     _test_hooks(spec.get("test"))
-    sc = scenario_of(spec)
     t0 = time.perf_counter()
     try:
-        r = simulate(sc, spec["method"], seed=int(spec["seed"]))
+        sc, r = simulate_spec(spec)
     except SimulationDiverged as exc:
-        return _clean({"status": "diverged", "message": str(exc), "step": int(getattr(exc, "step", -1)),
+        return json_clean({"status": "diverged", "message": str(exc), "step": int(getattr(exc, "step", -1)),
                        "wall_s": time.perf_counter() - t0, "core": core_fingerprint()})
     out = {
         "status": "ok",
@@ -147,14 +179,10 @@ def run_spec(spec):
     if not all(np.isfinite(out["avg_abs_state"])):
         out["status"] = "diverged"
         out["message"] = "non-finite averaged error"
-    return _clean(out)
+    return json_clean(out)
 
 
 # ---------------------------------------------------------------------- extras
-def _steps_of(sc, t):
-    return int(round(float(t) / sc.dt))
-
-
 def active_windows(result, sc, windows):
     """Mean share of neurons active per step within time windows.
 
@@ -172,7 +200,7 @@ def active_windows(result, sc, windows):
     list of float
     """
     af = result.active_fraction
-    return [_mean_between(af, max(1, _steps_of(sc, t0)), min(af.size, _steps_of(sc, t1))) for t0, t1 in windows]
+    return [_mean_between(af, max(1, step_of(sc, t0)), min(af.size, step_of(sc, t1))) for t0, t1 in windows]
 
 
 def _mean_between(series, k0, k1):
@@ -225,7 +253,7 @@ def outlier_response(result, sc, times, before=20):
     list of dict
         One entry per outlier.
     """
-    ks = [_steps_of(sc, t) for t in times]
+    ks = [step_of(sc, t) for t in times]
     C = sc.C
     err = np.linalg.norm((result.x - result.x_hat) @ C.T, axis=1)
     af = result.active_fraction if result.is_spiking else None
@@ -262,7 +290,7 @@ def phase_rates(result, sc, bounds, fractions):
     -------
     list of dict
         Per phase: ``t0``, ``t1``, ``n_active`` (neurons not silenced, the core's
-        ``N - round(fraction N)``), ``rate_per_active`` (spikes per surviving neuron
+        ``N - lround(fraction N)``), ``rate_per_active`` (spikes per surviving neuron
         per second), ``share_spiking`` (share of the survivors that spiked at least
         once), ``est_err`` (mean ``|x - x_hat|`` per state).
     """
@@ -270,8 +298,8 @@ def phase_rates(result, sc, bounds, fractions):
     steps = result.spike_steps
     out = []
     for i in range(len(bounds) - 1):
-        k0, k1 = _steps_of(sc, bounds[i]), min(result.steps, _steps_of(sc, bounds[i + 1]))
-        n_active = N - int(round(fractions[i] * N)) if N else 0
+        k0, k1 = step_of(sc, bounds[i]), min(result.steps, step_of(sc, bounds[i + 1]))
+        n_active = N - silenced_count(fractions[i], N) if N else 0
         sel = (steps > k0) & (steps <= k1)
         duration = (k1 - k0) * sc.dt
         spiking = np.unique(result.spike_neurons[sel]).size

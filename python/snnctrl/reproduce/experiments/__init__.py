@@ -1,0 +1,78 @@
+"""The registry of experiments: one module per experiment, in report order.
+
+Each module defines ``NAME``, ``TITLE``, ``PAPER_REF`` and three functions:
+
+* ``specs(seeds, cases, families) -> (entries, meta)``: its runs (:class:`~snnctrl.reproduce.sweep.Entry`)
+  and the grids the report and ``results.json`` show;
+* ``analyse(rows) -> dict``: the summary of its rows (:class:`~snnctrl.reproduce.rows.Rows`), written
+  to ``results.json``;
+* ``render(section, rows, summary)``: its Markdown section and figures, from that summary;
+
+and optionally ``claims(summary, families) -> list of rows`` for the closing note's
+table of the paper's claims. Adding an experiment = a module here + one line in
+:data:`MODULES`.
+"""
+
+from ..sweep import CASES, FAMILIES, Experiment
+from . import fig2_variant, firing_rule, network_size, nominal, outliers, silencing, tradeoff, uncertainty
+
+#: Every experiment module, in report order.
+MODULES = (nominal, uncertainty, outliers, network_size, firing_rule, silencing, fig2_variant, tradeoff)
+#: Name -> module.
+REGISTRY = {m.NAME: m for m in MODULES}
+#: Every experiment, in report order.
+EXPERIMENT_NAMES = tuple(REGISTRY)
+#: What every module must define.
+REQUIRED = ("NAME", "TITLE", "PAPER_REF", "specs", "analyse", "render")
+
+
+def build_experiment(name, seeds, cases=None, families=None):
+    """The entries of one experiment.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`EXPERIMENT_NAMES`.
+    seeds : list of int
+        Seeds (every setting runs with each).
+    cases : list of str, optional
+        Case studies (default both).
+    families : list of str, optional
+        Preset families (default all that exist).
+
+    Returns
+    -------
+    Experiment
+    """
+    if name not in REGISTRY:
+        raise ValueError(f"unknown experiment {name!r} (known: {', '.join(EXPERIMENT_NAMES)})")
+    mod = REGISTRY[name]
+    entries, meta = mod.specs(list(seeds), list(cases or CASES), families)
+    return Experiment(name, entries, meta, mod.TITLE, mod.PAPER_REF)
+
+
+def build_experiments(names, seeds, cases=None, families=None):
+    """Several experiments (see :func:`build_experiment`).
+
+    Parameters
+    ----------
+    names : list of str
+        Experiment names (unknown names raise ValueError).
+    seeds : list of int
+        Seeds.
+    cases : list of str, optional
+        Case studies.
+    families : list of str, optional
+        Preset families.
+
+    Returns
+    -------
+    list of Experiment
+    """
+    for given, known, what in ((names, EXPERIMENT_NAMES, "unknown experiment(s)"),
+                               (cases, CASES, "--cases: unknown case(s)"),
+                               (families, FAMILIES, "--families: unknown famil(ies)")):
+        bad = [g for g in given or () if g not in known]
+        if bad:
+            raise ValueError(f"{what} {', '.join(bad)} (known: {', '.join(known)})")
+    return [build_experiment(n, seeds, cases, families) for n in names]

@@ -1,0 +1,46 @@
+"""Experiment 7, the Fig. 2 variant: the spiking MSIF with a conventional LQR
+(SNN-MSIF+LQR) next to the full network (SNN-LQR-MSIF, Fig. 3) and LQR-MSIF: every
+method of the registry with the MSIF estimator."""
+
+from .. import figures
+from ..rows import overall
+from ..sweep import make_entry, methods_with_estimator, settings
+from ..tables import method_table_summary, render_method_table
+
+NAME = "fig2-variant"
+TITLE = "Fig. 2 variant: spiking MSIF + conventional LQR"
+PAPER_REF = "Fig. 2 vs Fig. 3"
+
+
+def methods():
+    """The compared methods: the same estimator (MSIF) in every architecture.
+
+    Returns
+    -------
+    tuple of str
+    """
+    return methods_with_estimator("msif")
+
+
+def specs(seeds, cases, families):
+    """Every MSIF method on every family and seed."""
+    return [make_entry(case, fam, preset, m, s)
+            for case, fam, preset in settings(cases, families) for m in methods() for s in seeds], {}
+
+
+def analyse(rows):
+    """The per-method table of every case study."""
+    return {f"{case}_table": method_table_summary(rows.where(case=case), methods()) for case in rows.cases()}
+
+
+def render(sec, rows, summary):
+    """Per case study: the table and box plots of the overall error over seeds."""
+    for case in rows.cases():
+        r = rows.where(case=case)
+        sec.doc.h(3, case)
+        render_method_table(sec, r, summary[f"{case}_table"])
+        groups = [(fam, m, r.where(family=fam, method=m).values(overall)[:, 0])
+                  for fam, _ in r.families(case) for m in methods()]
+        sec.fig(figures.boxes_figure(f"Fig. 2 vs Fig. 3 ({case}): overall averaged error over seeds", groups,
+                                     "overall averaged error"), f"fig2_variant_{case}.png",
+                f"Fig. 2 variant ({case}): SNN-MSIF+LQR vs SNN-LQR-MSIF and the non-spiking LQR-MSIF.")

@@ -1,0 +1,104 @@
+"""Experiment 4, network size (Fig. 9, extended to N = 2000): overall averaged error
+versus N, the smallest working N and the best N; a run that raises
+``SimulationDiverged`` counts as failed."""
+
+import numpy as np
+
+from .. import figures
+from ..paper import claims as paper_claims
+from ..rows import overall
+from ..stats import fmt_mean_std
+from ..sweep import make_entry, settings
+from ..tables import cell, per_family
+
+NAME = "network-size"
+TITLE = "Network size"
+PAPER_REF = "Fig. 9 (extended to N = 2000)"
+#: Fig. 9 grid (N = 50..400 step 50) extended to 2000.
+SIZES = [50, 100, 150, 200, 250, 300, 350, 400, 500, 750, 1000, 1500, 2000]
+
+
+def specs(seeds, cases, families):
+    """The LQR-MSIF reference and SNN-LQR-MSIF at every size, on every family and seed."""
+    entries = []
+    for case, fam, preset in settings(cases, families):
+        entries += [make_entry(case, fam, preset, "lqr-msif", s, variant="reference") for s in seeds]
+        for N in SIZES:
+            entries += [make_entry(case, fam, preset, "snn-lqr-msif", s, {"network.N": N}, variant=f"N={N}",
+                                   params={"N": N}) for s in seeds]
+    return entries, {"sizes": list(SIZES)}
+
+
+def _smallest(stats, means, best_i, factor):
+    """Smallest N with <= 10 % failed seeds and a mean within ``factor`` of the best."""
+    ok = [N for N, s, m in zip(SIZES, stats, means)
+          if s["fail"] <= 0.1 and np.isfinite(m) and best_i is not None and m <= factor * means[best_i]]
+    return ok[0] if ok else None
+
+
+def _size_summary(rows):
+    """Error per size, the working-N verdict and the LQR-MSIF reference of one family."""
+    stats = []
+    for N in SIZES:
+        r = rows.where(method="snn-lqr-msif", p_N=N)
+        s = r.summary(overall)
+        s["fail"] = r.n_failed / max(1, r.n)
+        stats.append(s)
+    means = np.array([s["mean"] for s in stats], float)
+    best_i = int(np.nanargmin(means)) if np.any(np.isfinite(means)) else None
+    return {"sizes": list(SIZES), "overall": stats, "min_working_N": _smallest(stats, means, best_i, 10.0),
+            "min_N_within_2x": _smallest(stats, means, best_i, 2.0),
+            "best_N": SIZES[best_i] if best_i is not None else None,
+            "lqr_msif": rows.where(method="lqr-msif").summary(overall)}
+
+
+def analyse(rows):
+    """:func:`_size_summary` per case study and family."""
+    return {case: {fam: _size_summary(rows.where(case=case, family=fam)) for fam, _ in rows.families(case)}
+            for case in rows.cases()}
+
+
+def render(sec, rows, summary):
+    """Per case study: error per size and family, the verdict table and Fig. 9."""
+    C = paper_claims()
+    sec.doc.p("Overall averaged error = mean over the states of the averaged |x_i| after t_avg. "
+              "A size **works** when at least 90 % of the seeds finish (a run that raises "
+              "`SimulationDiverged` counts as failed) and its mean error is within a factor 10 of the "
+              "smallest mean over the sweep (outside the blow-up of the paper's region 1); the table also "
+              "gives the smallest N within a factor 2 of the best, and the best N (smallest mean).")
+    for case, by_fam in summary.items():
+        table = {N: [str(N)] for N in SIZES}
+        curves, verdict = [], []
+        for fam, S in by_fam.items():
+            for N, s in zip(SIZES, S["overall"]):
+                r = rows.where(case=case, family=fam, method="snn-lqr-msif", p_N=N)
+                table[N].append(f"{cell(s)} ({r.n_failed}/{r.n})")
+            best = S["overall"][SIZES.index(S["best_N"])] if S["best_N"] is not None else None
+            curves.append({"family": fam, "N": SIZES, "mean": [s["mean"] for s in S["overall"]],
+                           **{k: [s[k] for s in S["overall"]] for k in ("median", "ci_low", "ci_high", "fail")},
+                           "reference": S["lqr_msif"]["mean"], "min_working": S["min_working_N"]})
+            verdict.append([fam, str(S["min_working_N"]), str(S["min_N_within_2x"]),
+                            str(S["best_N"]) if best else "-", fmt_mean_std(best) if best else "-",
+                            fmt_mean_std(S["lqr_msif"])])
+        sec.doc.h(3, f"{case}")
+        sec.doc.table(["N"] + [f"{fam}: mean +- std [95 % CI] (failed)" for fam in by_fam], [table[N] for N in SIZES])
+        if case == "workbench":
+            verdict.append(["paper (Fig. 9)", str(C["fig9_min_N"]), "-", str(C["fig9_best_N"]), "-", "-"])
+        sec.doc.table(["family", "smallest working N (within 10x of best)", "smallest N within 2x of best",
+                       "best N", "error at best N", "LQR-MSIF (reference)"], verdict)
+        marks = {"min_N": C["fig9_min_N"], "best_N": C["fig9_best_N"]} if case == "workbench" else None
+        sec.fig(figures.network_size_figure(case, curves, marks), f"network_size_{case}.png",
+                f"Fig. 9 ({case}): overall averaged error vs N, mean (line), median (dotted) and 95 % "
+                f"interval (band) over {len(sec.seeds)} seeds; dashed horizontal: LQR-MSIF, dash-dot "
+                f"vertical: smallest working N of each family.")
+
+
+def claims(summary, families):
+    """Fig. 9's smallest working and best N (workbench), per family."""
+    C, wb = paper_claims(), summary.get("workbench")
+    if not wb:
+        return []
+    return [["Fig. 9: smallest working N (workbench)", str(C["fig9_min_N"])]
+            + per_family(families, lambda f: str(wb[f]["min_working_N"])),
+            ["Fig. 9: best N (workbench)", str(C["fig9_best_N"])]
+            + per_family(families, lambda f: str(wb[f]["best_N"]))]

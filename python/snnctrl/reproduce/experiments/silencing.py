@@ -1,0 +1,129 @@
+"""Experiment 6, neuron silencing during a run: 30 %, 60 %, 90 % of N switched off
+(nested sets) at three instants; rate per surviving neuron and estimation error per
+phase, against the same seeds intact."""
+
+import numpy as np
+
+from ...styles import method_label, method_style
+from .. import figures
+from ..rows import avg_state
+from ..stats import fmt_mean_std, summarize
+from ..sweep import make_entry, preset_value, settings, spiking_methods
+from ..tables import ratio, states_of
+
+NAME = "silencing"
+TITLE = "Neuron silencing during a run"
+PAPER_REF = "Section IV.A (neuron loss), as in Slijkhuis et al."
+#: Silencing times (s) and the cumulative silenced share of N after each.
+SILENCING = {"workbench": {"times": [2.0, 4.0, 6.0], "fractions": [0.3, 0.6, 0.9]},
+             "rendezvous": {"times": [120.0, 180.0, 240.0], "fractions": [0.3, 0.6, 0.9]}}
+
+
+def _silencing_overrides(case):
+    """The ``faults.silencing`` override of a case study (nested, cumulative shares)."""
+    s = SILENCING[case]
+    return {"faults.silencing": [{"t": t, "fraction": f} for t, f in zip(s["times"], s["fractions"])]}
+
+
+def _silencing_phases(case, preset):
+    """Phase boundaries and silenced shares of the silencing experiment."""
+    s = SILENCING[case]
+    t_final = float(preset_value(preset, "simulation.t_final"))
+    return {"bounds": [0.0, *s["times"], t_final], "fractions": [0.0, *s["fractions"]]}
+
+
+def specs(seeds, cases, families):
+    """Every spiking method silenced and intact, recording rates and errors per phase."""
+    entries = []
+    for case, fam, preset in settings(cases, families):
+        ph = _silencing_phases(case, preset)
+        intact = {"bounds": ph["bounds"], "fractions": [0.0] * len(ph["fractions"])}
+        for m in spiking_methods():
+            entries += [make_entry(case, fam, preset, m, s, _silencing_overrides(case), {"phases": ph},
+                                   variant="silenced") for s in seeds]
+            entries += [make_entry(case, fam, preset, m, s, None, {"phases": intact}, variant="intact")
+                        for s in seeds]
+    return entries, {"silencing": {c: SILENCING[c] for c in cases}}
+
+
+def _rate(x):
+    return [p["rate_per_active"] for p in x["extras"]["phases"]]
+
+
+def _err(x):
+    return [float(np.mean(p["est_err"])) for p in x["extras"]["phases"]]
+
+
+def _phase_summary(rows, case, preset):
+    """Rates and errors per phase and the averaged |x|, silenced and intact, for one method."""
+    ph = _silencing_phases(case, preset)
+    n = len(ph["fractions"])
+    labels = [f"{ph['bounds'][i]:g}-{ph['bounds'][i + 1]:g} s, {100 * ph['fractions'][i]:.0f} % off" for i in range(n)]
+    out = {"phases": labels}
+    for v in ("silenced", "intact"):
+        r = rows.where(variant=v)
+        out[f"rate_{v}"] = summarize(r.values(_rate, n))
+        out[f"err_{v}"] = summarize(r.values(_err, n))
+        out[f"avg_abs_state_{v}"] = summarize(r.values(avg_state))
+    return out
+
+
+def analyse(rows):
+    """:func:`_phase_summary` per case study, family and spiking method."""
+    return {case: {fam: {m: _phase_summary(rows.where(case=case, family=fam, method=m), case, preset)
+                         for m in spiking_methods()} for fam, preset in rows.families(case)}
+            for case in rows.cases()}
+
+
+def _half(q):
+    return (np.array(q["ci_high"]) - np.array(q["ci_low"])) / 2
+
+
+def _render_family(sec, rows, case, fam, preset, by_m):
+    """Phase-table lines and the two figures of one family."""
+    ph = _silencing_phases(case, preset)
+    spans = [f"{ph['bounds'][i]:g}-{ph['bounds'][i + 1]:g} s" for i in range(len(ph["fractions"]))]
+    lines, series = [], []
+    for m, S in by_m.items():
+        rs, ri, es, ei = S["rate_silenced"], S["rate_intact"], S["err_silenced"], S["err_intact"]
+        lines += [[fam, method_label(m), span, f"{100 * f:.0f} %", fmt_mean_std(rs, i), fmt_mean_std(ri, i),
+                   ratio(rs["mean"][i], ri["mean"][i]), fmt_mean_std(es, i), fmt_mean_std(ei, i)]
+                  for i, (span, f) in enumerate(zip(spans, ph["fractions"]))]
+        series += [{"label": f"{m} {v}", "rate": rq["mean"], "rate_ci": _half(rq), "err": eq["mean"],
+                    "err_ci": _half(eq), "style": style, "color": method_style(m)[0]}
+                   for v, rq, eq, style in (("silenced", rs, es, "o-"), ("intact", ri, ei, "s--"))]
+    labels = next(iter(by_m.values()))["phases"]
+    sec.fig(figures.silencing_figure(f"Silencing ({case}, {preset}): mean and 95 % interval over seeds",
+                                     labels, series), f"silencing_{case}_{fam}.png",
+            f"Silencing ({case}, `{preset}`): spikes per second per surviving neuron and estimation "
+            f"error per phase, silenced vs the same seeds intact.")
+    r = rows.where(case=case, family=fam)
+    sc, silenced = sec.representative(r.where(variant="silenced"), ["snn-lqr-msif"])
+    sc0, intact = sec.representative(r.where(variant="intact"), ["snn-lqr-msif"])
+    if silenced and intact:
+        s = SILENCING[case]
+        sec.fig(figures.silencing_timeseries_figure(sc0, silenced["snn-lqr-msif"], intact["snn-lqr-msif"],
+                                                    s["times"], s["fractions"], f"{preset}, seed {sec.seed}"),
+                f"silencing_{case}_{fam}_timeseries.png",
+                f"Silencing ({case}, `{preset}`, seed {sec.seed}): population rate per surviving "
+                f"neuron and estimation error over time, SNN-LQR-MSIF.")
+    return lines
+
+
+def render(sec, rows, summary):
+    """Per case study: the phase table and figures, then the averaged |x| with silencing."""
+    for case, by_fam in summary.items():
+        s = SILENCING[case]
+        sec.doc.h(3, f"{case}: {', '.join(f'{100 * f:.0f} %' for f in s['fractions'])} of N silenced at "
+                     f"t = {', '.join(f'{t:g}' for t in s['times'])} s (nested sets)")
+        lines = []
+        for (fam, preset), by_m in zip(rows.families(case), by_fam.values()):
+            lines += _render_family(sec, rows, case, fam, preset, by_m)
+        sec.doc.table(["family", "method", "phase", "share off", "rate/survivor silenced (1/s)",
+                       "rate/neuron intact (1/s)", "rate ratio", "est. error silenced", "est. error intact"], lines)
+    sec.doc.p("Averaged |x| after t_avg with silencing (the run's final phase has the largest share off):")
+    for case, by_fam in summary.items():
+        sc, states = states_of(rows.families(case)[0][1])
+        out = [[fam, method_label(m), v] + [fmt_mean_std(S[f"avg_abs_state_{v}"], i) for i in range(sc.nx)]
+               for fam, by_m in by_fam.items() for m, S in by_m.items() for v in ("silenced", "intact")]
+        sec.doc.table(["family", "method", "variant"] + states, out)

@@ -1,0 +1,106 @@
+"""Local backend: a ``spawn`` process pool that survives dying workers.
+
+Workers ignore SIGINT, so Ctrl-C reaches only the parent, which cancels the queue and
+stops the workers. At most ``4 x workers`` runs are in flight. A worker that dies breaks
+the pool: the runs that were in flight are retried in a new pool, up to ``max_attempts``
+times each.
+"""
+
+import collections
+import concurrent.futures as cf
+import multiprocessing
+import signal
+
+from .retries import errored, retry
+from .worker import run_spec
+
+
+def _init_worker():
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's business
+
+
+def _stop_pool(pool, kill):
+    if pool is None:
+        return
+    procs = list((getattr(pool, "_processes", None) or {}).values()) if kill else []
+    if kill:
+        for p in procs:
+            try:
+                p.terminate()
+            except Exception:  # noqa: BLE001 - already gone
+                pass
+    pool.shutdown(wait=not kill, cancel_futures=True)
+    if kill:
+        for p in procs:
+            try:
+                p.join(timeout=2)
+            except Exception:  # noqa: BLE001
+                pass
+
+
+def run_local(todo, record, workers, max_attempts):
+    """Run ``todo`` on a local process pool, calling ``record`` for every result.
+
+    Parameters
+    ----------
+    todo : list of (str, dict)
+        Cache keys and run specs.
+    record : callable
+        ``record(key, spec, result)``.
+    workers : int
+        Worker processes.
+    max_attempts : int
+        Tries of a run whose worker is lost.
+    """
+    ctx = multiprocessing.get_context("spawn")
+    queue = collections.deque(todo)
+    attempts = collections.Counter()
+    window = max(2, 4 * workers)
+    pool = None
+    inflight = {}
+    interrupted = True
+    try:
+        while queue or inflight:
+            if pool is None:
+                pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker)
+            broken = False
+            while queue and len(inflight) < window and not broken:
+                key, spec = queue.popleft()
+                try:
+                    inflight[pool.submit(run_spec, spec)] = (key, spec)
+                except cf.process.BrokenProcessPool:
+                    queue.appendleft((key, spec))
+                    broken = True
+            if not broken:
+                done, _ = cf.wait(list(inflight), timeout=1.0, return_when=cf.FIRST_COMPLETED)
+                for fut in done:
+                    key, spec = inflight.pop(fut)
+                    try:
+                        res = fut.result()
+                    except cf.process.BrokenProcessPool:
+                        broken = True
+                        inflight[fut] = (key, spec)  # handled below with the others
+                        continue
+                    except Exception as exc:  # noqa: BLE001 - a bug in one run must not stop the sweep
+                        res = errored(exc)
+                    record(key, spec, res)
+            if broken:
+                # A worker died: every in-flight run of this pool ends; keep the results
+                # that made it, retry the others in a fresh pool.
+                cf.wait(list(inflight), timeout=30)
+                for fut, (key, spec) in list(inflight.items()):
+                    try:
+                        res = fut.result(timeout=0)
+                    except (cf.process.BrokenProcessPool, cf.CancelledError, cf.TimeoutError):
+                        retry(attempts, key, spec, max_attempts, record, lambda k, s: queue.appendleft((k, s)),
+                               "worker process died {n} times")
+                        continue
+                    except Exception as exc:  # noqa: BLE001
+                        res = errored(exc)
+                    record(key, spec, res)
+                inflight.clear()
+                _stop_pool(pool, kill=True)
+                pool = None
+        interrupted = False
+    finally:
+        _stop_pool(pool, kill=interrupted)

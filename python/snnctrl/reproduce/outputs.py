@@ -1,0 +1,107 @@
+"""The machine-readable outputs: one CSV per experiment and ``results.json``."""
+
+import csv
+import json
+import pathlib
+
+from .. import __version__
+from ..presets import preset_names
+from .paper import paper
+from .worker import core_fingerprint, json_clean
+
+
+def _flat(prefix, v, out):
+    """Flatten nested dicts/lists into ``out`` with dotted keys."""
+    if isinstance(v, dict):
+        items = v.items()
+    elif isinstance(v, list):
+        items = enumerate(v)
+    else:
+        out[prefix.rstrip(".")] = v
+        return
+    for k, x in items:
+        _flat(f"{prefix}{k}.", x, out)
+
+
+def write_csvs(out_dir, experiments, results, keys):
+    """One CSV per experiment, one row per run (labels, status, metrics, extras flattened).
+
+    Parameters
+    ----------
+    out_dir : pathlib.Path
+    experiments : list of Experiment
+    results : dict
+    keys : dict
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    written = []
+    for e in experiments:
+        rows = []
+        for en, key in zip(e.entries, keys[e.name]):
+            r = results[key]
+            lab = en.labels
+            row = {"experiment": e.name, "case": lab["case"], "family": lab["family"], "preset": lab["preset"],
+                   "method": lab["method"], "seed": lab["seed"], "variant": lab["variant"],
+                   "overrides": json.dumps(en.spec.get("overrides") or {}, sort_keys=True),
+                   "status": r.get("status"), "key": key}
+            for k, v in lab["params"].items():
+                row[f"param.{k}"] = v
+            for name in ("avg_abs_state", "avg_abs_est_error"):
+                for i, v in enumerate(r.get(name) or []):
+                    row[f"{name}.{i}"] = v
+            for name in ("spike_fraction", "max_active_fraction", "N", "wall_s", "message"):
+                row[name] = r.get(name)
+            flat = {}
+            _flat("extras.", r.get("extras") or {}, flat)
+            row.update(flat)
+            rows.append(row)
+        cols = list(dict.fromkeys(k for row in rows for k in row))
+        path = pathlib.Path(out_dir) / f"{e.name}.csv"
+        with path.open("w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=cols)
+            w.writeheader()
+            for row in rows:
+                w.writerow({k: ("" if row.get(k) is None else row.get(k)) for k in cols})
+        written.append(path)
+    return written
+
+
+def write_results_json(path, experiments, results, keys, summaries, info, seeds):
+    """``results.json``: run information, the paper's numbers, every run and the summaries.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+    experiments : list of Experiment
+    results : dict
+    keys : dict
+    summaries : dict
+        Experiment name to its summary (each experiment's ``analyse``); ``"timing"``
+        to the timing summary.
+    info : dict
+    seeds : list of int
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    doc = {
+        "meta": {**{k: v for k, v in info.items() if k != "keys"}, "seeds": list(seeds), "version": __version__,
+                 "core": core_fingerprint(), "presets": list(preset_names())},
+        "paper": {"tables": paper()["tables"], "claims": paper()["claims"]},
+        "experiments": {},
+    }
+    for e in experiments:
+        doc["experiments"][e.name] = {
+            "title": e.title, "paper_ref": e.paper_ref, "meta": e.meta,
+            "runs": [{"key": k, "labels": en.labels, "spec": en.spec, "result": results[k]}
+                     for en, k in zip(e.entries, keys[e.name])],
+            "summary": summaries.get(e.name, {}),
+        }
+    doc["timing"] = summaries.get("timing", {})
+    path = pathlib.Path(path)
+    path.write_text(json.dumps(json_clean(doc), separators=(",", ":")))
+    return path

@@ -1,0 +1,196 @@
+"""The runs of an experiment as (labels, result) rows: filters, metric arrays, summaries."""
+
+import numpy as np
+
+from .stats import summarize
+
+
+class Rows:
+    """The (labels, result) pairs of an experiment, with filters and metric arrays.
+
+    Parameters
+    ----------
+    pairs : list of (dict, dict)
+        Labels and result of each entry.
+    specs : list of dict, optional
+        Run spec of each entry (for representative runs).
+    """
+
+    def __init__(self, pairs, specs=None):
+        self.pairs = list(pairs)
+        self.specs = list(specs) if specs is not None else [None] * len(self.pairs)
+
+    def where(self, **kw):
+        """Entries whose labels equal the given values.
+
+        Parameters
+        ----------
+        **kw : object
+            Label name to required value (a ``params`` key may be given as ``p_<key>``).
+
+        Returns
+        -------
+        Rows
+        """
+        def ok(lab):
+            for k, v in kw.items():
+                got = lab["params"].get(k[2:]) if k.startswith("p_") else lab.get(k)
+                if got != v:
+                    return False
+            return True
+
+        keep = [i for i, (lab, _) in enumerate(self.pairs) if ok(lab)]
+        return Rows([self.pairs[i] for i in keep], [self.specs[i] for i in keep])
+
+    def values(self, fn, width=None):
+        """One metric per entry; failed runs (or None metrics) give NaN rows.
+
+        Parameters
+        ----------
+        fn : callable
+            ``fn(result)`` returning a number or a list.
+        width : int, optional
+            Length of the list metric (inferred from the first ok run).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape ``(len, width)`` (``(len, 1)`` for scalars).
+        """
+        vals = []
+        for _, r in self.pairs:
+            v = None
+            if r.get("status") == "ok":
+                try:
+                    v = fn(r)
+                except (KeyError, TypeError, IndexError, ValueError):
+                    v = None
+            vals.append(v)
+        if width is None:
+            width = next((len(v) if isinstance(v, (list, tuple)) else 1 for v in vals if v is not None), 1)
+        out = np.full((len(vals), width), np.nan)
+        for i, v in enumerate(vals):
+            if v is None:
+                continue
+            arr = np.array([np.nan if x is None else x for x in (v if isinstance(v, (list, tuple)) else [v])], float)
+            out[i, : arr.size] = arr[:width]
+        return out
+
+    def summary(self, fn):
+        """:func:`~snnctrl.reproduce.stats.summarize` of a metric.
+
+        Parameters
+        ----------
+        fn : callable
+            ``fn(result)``.
+
+        Returns
+        -------
+        dict
+        """
+        v = self.values(fn)
+        return summarize(v[:, 0] if v.shape[1] == 1 else v)
+
+    @property
+    def n(self):
+        """Number of entries."""
+        return len(self.pairs)
+
+    @property
+    def n_failed(self):
+        """Entries whose run did not finish (diverged, failed, error)."""
+        return sum(1 for _, r in self.pairs if r.get("status") != "ok")
+
+    @property
+    def n_ok(self):
+        """``"finished/total"`` text of the entries."""
+        return f"{self.n - self.n_failed}/{self.n}"
+
+    def cases(self):
+        """Case studies present, in order of appearance.
+
+        Returns
+        -------
+        list of str
+        """
+        return list(dict.fromkeys(lab["case"] for lab, _ in self.pairs))
+
+    def families(self, case):
+        """Families present for a case study, with their preset, in order of appearance.
+
+        Parameters
+        ----------
+        case : str
+
+        Returns
+        -------
+        list of (str, str)
+            ``(family, preset)``.
+        """
+        seen = {}
+        for lab, _ in self.pairs:
+            if lab["case"] == case:
+                seen.setdefault(lab["family"], lab["preset"])
+        return list(seen.items())
+
+
+def avg_state(r):
+    """Averaged ``|x_i|`` after t_avg (the paper's metric).
+
+    Parameters
+    ----------
+    r : dict
+        Run result.
+
+    Returns
+    -------
+    list of float
+    """
+    return r["avg_abs_state"]
+
+
+def overall(r):
+    """Overall averaged error: mean over the states of the averaged ``|x_i|``.
+
+    Parameters
+    ----------
+    r : dict
+        Run result.
+
+    Returns
+    -------
+    float
+    """
+    return float(np.mean(r["avg_abs_state"]))
+
+
+def spikes_percent(r):
+    """Spikes emitted as a percentage of possible spikes (N x steps).
+
+    Parameters
+    ----------
+    r : dict
+        Run result.
+
+    Returns
+    -------
+    float or None
+    """
+    return None if r.get("spike_fraction") is None else 100.0 * r["spike_fraction"]
+
+
+def experiment_rows(experiment, results, keys):
+    """The rows of an experiment.
+
+    Parameters
+    ----------
+    experiment : Experiment
+    results : dict
+    keys : list of str
+
+    Returns
+    -------
+    Rows
+    """
+    return Rows([(en.labels, results[k]) for en, k in zip(experiment.entries, keys)],
+                [en.spec for en in experiment.entries])
