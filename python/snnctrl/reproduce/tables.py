@@ -112,7 +112,9 @@ def render_paper_table(sec, rows, key, summ):
     sec : Section
     rows : Rows
     key : str
+        The paper's table: ``"table3"``, ``"table4"`` or ``"table5"``.
     summ : dict
+        :func:`paper_table_summary` output.
     """
     T, methods = paper()["tables"][key], table_methods()
     case = rows.cases()[0]

@@ -2,6 +2,8 @@
 (SNN-MSIF+LQR) next to the full network (SNN-LQR-MSIF, Fig. 3) and LQR-MSIF: every
 method of the registry with the MSIF estimator."""
 
+import numpy as np
+
 from .. import figures
 from ..rows import overall
 from ..sweep import make_entry, methods_with_estimator, settings
@@ -41,6 +43,39 @@ def render(sec, rows, summary):
         render_method_table(sec, r, summary[f"{case}_table"])
         groups = [(fam, m, r.where(family=fam, method=m).values(overall)[:, 0])
                   for fam, _ in r.families(case) for m in methods()]
-        sec.fig(figures.boxes_figure(f"Fig. 2 vs Fig. 3 ({case}): overall averaged error over seeds", groups,
+        sec.fig(boxes_figure(f"Fig. 2 vs Fig. 3 ({case}): overall averaged error over seeds", groups,
                                      "overall averaged error"), f"fig2_variant_{case}.png",
                 f"Fig. 2 variant ({case}): SNN-MSIF+LQR vs SNN-LQR-MSIF and the non-spiking LQR-MSIF.")
+
+
+def boxes_figure(title, groups, ylabel):
+    """Box plots of one metric over seeds, grouped by family and method.
+
+    Parameters
+    ----------
+    title : str
+    groups : list of (str, str, numpy.ndarray)
+        ``(family, method, values)``.
+    ylabel : str
+        Axis label.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(max(6, 0.9 * len(groups)), 4))
+    data = [np.asarray(v, float)[np.isfinite(v)] for _, _, v in groups]
+    bp = ax.boxplot([d if d.size else [np.nan] for d in data], patch_artist=True)
+    for patch, (fam, m, _) in zip(bp["boxes"], groups):
+        patch.set_facecolor(figures.family_color(fam))
+        patch.set_alpha(0.4)
+    ax.set_xticks(range(1, len(groups) + 1))
+    ax.set_xticklabels([f"{f}\n{m}" for f, m, _ in groups], fontsize=7)
+    ax.set_yscale("log")
+    ax.set_ylabel(ylabel)
+    ax.grid(True, axis="y", alpha=0.3)
+    ax.set_title(title)
+    fig.tight_layout()
+    return fig

@@ -3,7 +3,6 @@ times 0.01 .. 1000; error normalised to the preset cell, spike share per cell.""
 
 import numpy as np
 
-from .. import figures
 from ..rows import overall, spikes_percent
 from ..stats import fmt
 from ..sweep import make_entry, preset_value, settings
@@ -79,7 +78,55 @@ def render(sec, rows, summary):
             sec.doc.p(f"Best cell: mu = {fmt(S['mu'][bi[0]], 2)}, nu = {fmt(S['nu'][bi[1]], 2)} "
                       f"(error {fmt(norm[bi], 2)} x the preset's, {fmt(spk[bi], 2)} % spikes); preset cell "
                       f"error {fmt(mean[i0, j0], 3)} with {fmt(spk[i0, j0], 2)} % spikes.")
-            sec.fig(figures.munu_figure(f"Fig. 5 ({case}, {preset}): normalised averaged error", mus, nus, norm,
+            sec.fig(munu_figure(f"Fig. 5 ({case}, {preset}): normalised averaged error", mus, nus, norm,
                                         spk, fail, mu0, nu0), f"firing_rule_{case}_{fam}.png",
                     f"Fig. 5 ({case}, `{preset}`): normalised averaged error over (mu, nu); numbers: spikes "
                     f"in % of possible.")
+
+
+def munu_figure(title, mu_mults, nu_mults, normalized, spike_percent, failed, mu0, nu0):
+    """Fig. 5: normalised averaged error over a (mu, nu) grid, spike share printed per cell.
+
+    Parameters
+    ----------
+    title : str
+    mu_mults, nu_mults : list of float
+        Multipliers of the preset's mu (rows) and nu (columns).
+    normalized : numpy.ndarray
+        Mean overall error per cell divided by the preset cell's, shape (rows, cols).
+    spike_percent : numpy.ndarray
+        Mean spike share (%) per cell.
+    failed : numpy.ndarray
+        Share of failed (diverged) seeds per cell.
+    mu0, nu0 : float
+        The preset's values (marked with a white circle).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.6, 5.4))
+    data = np.log10(np.where(np.isfinite(normalized) & (normalized > 0), normalized, np.nan))
+    im = ax.imshow(data, origin="lower", cmap="viridis", aspect="auto")
+    cb = fig.colorbar(im, ax=ax)
+    cb.set_label("log10(averaged error / error at the preset's mu, nu)")
+    for i in range(len(mu_mults)):
+        for j in range(len(nu_mults)):
+            txt = f"{spike_percent[i, j]:.2g}%" if np.isfinite(spike_percent[i, j]) else "-"
+            if failed[i, j] > 0:
+                txt += f"\n{100 * failed[i, j]:.0f}% div"
+            ax.text(j, i, txt, ha="center", va="center", fontsize=7,
+                    color="w" if not np.isfinite(data[i, j]) or data[i, j] < np.nanmedian(data) else "k")
+    i0, j0 = list(mu_mults).index(1.0), list(nu_mults).index(1.0)
+    ax.scatter([j0], [i0], s=520, facecolors="none", edgecolors="w", linewidths=2)
+    ax.set_xticks(range(len(nu_mults)))
+    ax.set_xticklabels([f"{nu0 * m:.2g}" for m in nu_mults], fontsize=8)
+    ax.set_yticks(range(len(mu_mults)))
+    ax.set_yticklabels([f"{mu0 * m:.2g}" for m in mu_mults], fontsize=8)
+    ax.set_xlabel("nu")
+    ax.set_ylabel("mu")
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return fig

@@ -87,7 +87,7 @@ def render(sec, rows, summary):
         sec.doc.table(["family", "smallest working N (within 10x of best)", "smallest N within 2x of best",
                        "best N", "error at best N", "LQR-MSIF (reference)"], verdict)
         marks = {"min_N": C["fig9_min_N"], "best_N": C["fig9_best_N"]} if case == "workbench" else None
-        sec.fig(figures.network_size_figure(case, curves, marks), f"network_size_{case}.png",
+        sec.fig(network_size_figure(case, curves, marks), f"network_size_{case}.png",
                 f"Fig. 9 ({case}): overall averaged error vs N, mean (line), median (dotted) and 95 % "
                 f"interval (band) over {len(sec.seeds)} seeds; dashed horizontal: LQR-MSIF, dash-dot "
                 f"vertical: smallest working N of each family.")
@@ -102,3 +102,52 @@ def claims(summary, families):
             + per_family(families, lambda f: str(wb[f]["min_working_N"])),
             ["Fig. 9: best N (workbench)", str(C["fig9_best_N"])]
             + per_family(families, lambda f: str(wb[f]["best_N"]))]
+
+
+def network_size_figure(case, curves, claims=None):
+    """Averaged overall error after t_avg versus N (Fig. 9), mean and 95 % interval.
+
+    Parameters
+    ----------
+    case : str
+    curves : list of dict
+        Per family: ``family``, ``N`` (list), ``mean``, ``ci_low``, ``ci_high``,
+        ``median``, ``fail`` (share of seeds that diverged), ``reference`` (mean
+        LQR-MSIF error or None), ``min_working`` (N or None).
+    claims : dict, optional
+        ``min_N`` and ``best_N`` of the paper, drawn as vertical lines.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 4.4))
+    for i, c in enumerate(curves):
+        col = figures.family_color(c["family"], i)
+        N = np.asarray(c["N"], float)
+        mean = np.asarray(c["mean"], float)
+        ax.plot(N, mean, "o-", color=col, label=f"{c['family']} (mean)")
+        ax.plot(N, c["median"], "x:", color=col, alpha=0.7, label=f"{c['family']} (median)")
+        ax.fill_between(N, np.maximum(np.asarray(c["ci_low"], float), 1e-6), c["ci_high"], color=col, alpha=0.15)
+        for n, f, m in zip(N, c["fail"], mean):
+            if f > 0:
+                ax.annotate(f"{100 * f:.0f}% failed", (n, m if np.isfinite(m) else 1), fontsize=7, color=col)
+        if c.get("reference") is not None:
+            ax.axhline(c["reference"], color=col, lw=0.8, ls="--", alpha=0.7)
+        if c.get("min_working"):
+            ax.axvline(c["min_working"], color=col, lw=0.8, ls="-.", alpha=0.6)
+    if claims:
+        for key, ls in (("min_N", ":"), ("best_N", "--")):
+            if claims.get(key):
+                ax.axvline(claims[key], color="m", ls=ls, lw=1, label=f"paper {key.replace('_', ' ')} = {claims[key]}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("number of neurons N")
+    ax.set_ylabel("overall averaged error")
+    ax.set_title(f"{case}: averaged error after t_avg vs N")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    return fig

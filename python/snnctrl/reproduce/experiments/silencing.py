@@ -5,7 +5,7 @@ phase, against the same seeds intact."""
 import numpy as np
 
 from ...styles import method_label, method_style
-from .. import figures
+from ..core_rules import silenced_count
 from ..rows import avg_state
 from ..stats import fmt_mean_std, summarize
 from ..sweep import make_entry, preset_value, settings, spiking_methods
@@ -93,7 +93,7 @@ def _render_family(sec, rows, case, fam, preset, by_m):
                     "err_ci": _half(eq), "style": style, "color": method_style(m)[0]}
                    for v, rq, eq, style in (("silenced", rs, es, "o-"), ("intact", ri, ei, "s--"))]
     labels = next(iter(by_m.values()))["phases"]
-    sec.fig(figures.silencing_figure(f"Silencing ({case}, {preset}): mean and 95 % interval over seeds",
+    sec.fig(silencing_figure(f"Silencing ({case}, {preset}): mean and 95 % interval over seeds",
                                      labels, series), f"silencing_{case}_{fam}.png",
             f"Silencing ({case}, `{preset}`): spikes per second per surviving neuron and estimation "
             f"error per phase, silenced vs the same seeds intact.")
@@ -102,7 +102,7 @@ def _render_family(sec, rows, case, fam, preset, by_m):
     sc0, intact = sec.representative(r.where(variant="intact"), ["snn-lqr-msif"])
     if silenced and intact:
         s = SILENCING[case]
-        sec.fig(figures.silencing_timeseries_figure(sc0, silenced["snn-lqr-msif"], intact["snn-lqr-msif"],
+        sec.fig(silencing_timeseries_figure(sc0, silenced["snn-lqr-msif"], intact["snn-lqr-msif"],
                                                     s["times"], s["fractions"], f"{preset}, seed {sec.seed}"),
                 f"silencing_{case}_{fam}_timeseries.png",
                 f"Silencing ({case}, `{preset}`, seed {sec.seed}): population rate per surviving "
@@ -127,3 +127,98 @@ def render(sec, rows, summary):
         out = [[fam, method_label(m), v] + [fmt_mean_std(S[f"avg_abs_state_{v}"], i) for i in range(sc.nx)]
                for fam, by_m in by_fam.items() for m, S in by_m.items() for v in ("silenced", "intact")]
         sec.doc.table(["family", "method", "variant"] + states, out)
+
+
+def silencing_figure(title, phases, series):
+    """Rates per surviving neuron and estimation error per phase, silenced vs intact.
+
+    Parameters
+    ----------
+    title : str
+    phases : list of str
+        Phase labels (e.g. ``"0-2 s, 0 % off"``).
+    series : list of dict
+        ``label``, ``rate`` / ``rate_ci`` (mean and half-width per phase),
+        ``err`` / ``err_ci`` (mean overall estimation error per phase), ``style``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 3.8))
+    x = np.arange(len(phases))
+    for i, s in enumerate(series):
+        a.errorbar(x + 0.04 * i, s["rate"], yerr=s["rate_ci"], fmt=s.get("style", "o-"), capsize=3,
+                   label=s["label"], color=s.get("color"))
+        b.errorbar(x + 0.04 * i, s["err"], yerr=s["err_ci"], fmt=s.get("style", "o-"), capsize=3,
+                   label=s["label"], color=s.get("color"))
+    for ax in (a, b):
+        ax.set_xticks(x)
+        ax.set_xticklabels(phases, fontsize=7)
+        ax.grid(True, alpha=0.3)
+        ax.set_yscale("log")
+    a.set_ylabel("spikes / s per surviving neuron")
+    b.set_ylabel("mean |x - x_hat| (overall)")
+    a.legend(fontsize=7)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def silencing_timeseries_figure(scenario, silenced, intact, times, fractions, title, bin_s=None):
+    """One representative run with silencing: population rate per surviving neuron and estimation error.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    silenced, intact : SimulationResult
+        The run with silencing and the same seed without.
+    times, fractions : list of float
+        Silencing events.
+    title : str
+    bin_s : float, optional
+        Bin width of the rate (default: 1/50 of the run).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    T = silenced.t[-1]
+    bin_s = bin_s or T / 50
+    edges = np.arange(0, T + bin_s, bin_s)
+    N = silenced.N
+    fig, (a, b) = plt.subplots(2, 1, figsize=(9, 5.2), sharex=True)
+    floors = []
+    for r, lab, col, frac in ((intact, "intact", "0.5", [0.0] * len(times)), (silenced, "silenced", "k", fractions)):
+        ts = r.spike_steps * scenario.dt
+        counts, _ = np.histogram(ts, edges)
+        mid = 0.5 * (edges[1:] + edges[:-1])
+        off = np.zeros_like(mid)
+        for t, f in zip(times, frac):
+            off[mid >= t] = f
+        n_act = N - np.array([silenced_count(f, N) for f in off])
+        a.step(mid, counts / (n_act * bin_s), where="mid", color=col, label=lab)
+        err = np.linalg.norm(r.x - r.x_hat, axis=1)
+        b.plot(r.t[1:], err[1:], color=col, lw=0.8, label=lab)
+        floors.append(np.percentile(err[1:], 1) if err.size > 2 else np.nan)
+    floor = np.nanmin(floors) if np.any(np.isfinite(floors)) else np.nan
+    if np.isfinite(floor) and floor > 0:
+        b.set_ylim(bottom=0.5 * floor)
+    for t, f in zip(times, fractions):
+        for ax in (a, b):
+            ax.axvline(t, color="tab:red", lw=0.8)
+        a.text(t, a.get_ylim()[1] * 0.9, f" {100 * f:.0f}% off", color="tab:red", fontsize=8, va="top")
+    a.set_ylabel("spikes/s per surviving neuron")
+    b.set_ylabel("|x - x_hat|")
+    b.set_yscale("log")
+    b.set_xlabel("time (s)")
+    a.legend(fontsize=8)
+    for ax in (a, b):
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
