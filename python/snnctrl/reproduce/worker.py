@@ -11,7 +11,9 @@ A *run spec* is a small, JSON- and pickle-friendly dictionary::
 :func:`run_spec` loads the preset, applies the overrides, simulates and returns only
 the metrics (a few numbers per state, never time series). A run that diverges is a
 result (``status = "diverged"``), not an error, so a sweep counts it as failed and
-goes on.
+goes on. :func:`simulate_spec` runs the same spec with its time series: the report's
+representative runs are the experiments' own specs. Times become steps and silenced
+shares become neuron counts by the core's rules (:mod:`.core_rules`).
 """
 
 import functools
