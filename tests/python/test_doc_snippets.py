@@ -21,7 +21,6 @@ def snippets(path):
 
 @pytest.mark.parametrize("doc", [d for d in DOCS if snippets(d)], ids=lambda d: d.name)
 def test_python_snippets_run_as_written(doc, tmp_path, monkeypatch):
-    pytest.importorskip("fmpy")  # the FMU guide's snippets import it
     monkeypatch.chdir(tmp_path)
     namespace = {"__name__": "__main__"}
     for i, code in enumerate(snippets(doc)):
