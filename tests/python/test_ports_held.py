@@ -5,11 +5,9 @@ import socket
 
 import pytest
 
-from conftest import HELD_PORTS  # noqa: F401  (tests/conftest.py is on sys.path under pytest)
-
 
 @pytest.mark.parametrize("port", [8786, 8787])
-def test_default_dask_port_is_busy_during_the_tests(port):
+def test_default_dask_port_is_busy_during_the_tests(port, hold_default_dask_ports):
     s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     try:
         with pytest.raises(OSError):
