@@ -17,7 +17,8 @@ include(cmake/snnctrl_eigen.cmake)   # explicit location, system package, PyPI c
 
 add_library(snnctrl_core STATIC
   cpp/src/types.cpp cpp/src/lti.cpp cpp/src/riccati.cpp cpp/src/rng.cpp cpp/src/presets.cpp
-  cpp/src/scenario.cpp cpp/src/scenario_io.cpp cpp/src/plant.cpp cpp/src/filters.cpp
+  cpp/src/config_value.cpp cpp/src/scenario.cpp cpp/src/scenario_io.cpp cpp/src/scenario_schema.cpp
+  cpp/src/scenario_build.cpp cpp/src/plant.cpp cpp/src/filters.cpp
   cpp/src/network.cpp cpp/src/methods.cpp cpp/src/controllers.cpp cpp/src/closed_loop.cpp)
 target_include_directories(snnctrl_core PUBLIC cpp/include)
 target_link_libraries(snnctrl_core PUBLIC Eigen3::Eigen)

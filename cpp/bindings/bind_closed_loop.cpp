@@ -8,40 +8,63 @@
 namespace py = pybind11;
 using namespace snnctrl;
 
+namespace {
+
+// A read-only numpy view of a vector owned by `base` (the bound result).
+template <class T>
+py::array view(const std::vector<T>& v, py::handle base) {
+  py::array_t<T> a(static_cast<py::ssize_t>(v.size()), v.data(), base);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return std::move(a);
+}
+
+}  // namespace
+
 void bind_closed_loop(py::module_& m) {
+  using R = SimulationResult;
+  constexpr auto ref = py::return_value_policy::reference_internal;  // read-only views, no copies
+  py::class_<R>(m, "SimulationResult", "The core's record of one closed-loop run (read-only arrays).")
+      .def_readonly("method", &R::method, "method name")
+      .def_readonly("seed", &R::seed, "seed of the run")
+      .def_readonly("N", &R::N, "neurons (0 for non-spiking methods)")
+      .def_readonly("wall_seconds", &R::wall_seconds, "wall time of the run in the core (s)")
+      .def_property_readonly("t", [](const R& r) -> const Vec& { return r.t; }, ref, "times, steps + 1")
+      .def_property_readonly("x", [](const R& r) -> const Mat& { return r.x; }, ref, "true states, one row per step")
+      .def_property_readonly("x_hat", [](const R& r) -> const Mat& { return r.x_hat; }, ref, "estimates per step")
+      .def_property_readonly("u", [](const R& r) -> const Mat& { return r.u; }, ref, "controls; row k acts over step k")
+      .def_property_readonly("z", [](const R& r) -> const Mat& { return r.z; }, ref, "measurements per step")
+      .def_property_readonly("P_diag", [](const R& r) -> const Mat& { return r.P_diag; }, ref,
+                             "diagonal of the estimator covariance per step")
+      .def_property_readonly("lqr_gain", [](const R& r) -> const Mat& { return r.lqr_gain; }, ref, "LQR gain K_c")
+      .def_property_readonly(
+          "spike_steps", [](py::object self) { return view(self.cast<const R&>().spike_steps, self); },
+          "step of each spike")
+      .def_property_readonly(
+          "spike_neurons", [](py::object self) { return view(self.cast<const R&>().spike_neurons, self); },
+          "neuron of each spike")
+      .def_property_readonly("active_count", [](const R& r) -> const Eigen::VectorXi& { return r.active_count; },
+                             ref, "distinct neurons that spiked in each step")
+      .def_property_readonly("active_fraction", [](const R& r) -> const Vec& { return r.active_fraction; }, ref,
+                             "active_count / N per step")
+      .def_property_readonly("silenced_count", [](const R& r) -> const Eigen::VectorXi& { return r.silenced_count; },
+                             ref, "neurons silenced in each step")
+      .def("__repr__", [](const R& r) { return "<SimulationResult " + r.method + ">"; });
   m.def(
       "simulate",
       [](const Scenario& s, const std::string& method, std::uint64_t seed, py::object progress, long every) {
-        SimulationResult r;
-        {
-          py::gil_scoped_release release;
-          Progress cb = nullptr;
-          if (!progress.is_none()) {
-            cb = [&progress](long k, long n) {
-              py::gil_scoped_acquire acquire;
-              if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-              return progress(k, n).cast<bool>();
-            };
-          }
-          r = simulate(s, method, seed, cb, every);
+        py::gil_scoped_release release;
+        Progress cb = nullptr;
+        if (!progress.is_none()) {
+          cb = [&progress](long k, long n) {
+            py::gil_scoped_acquire acquire;
+            if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+            return progress(k, n).cast<bool>();
+          };
         }
-        py::dict d;
-        d["method"] = r.method;
-        d["seed"] = r.seed;
-        d["t"] = r.t;
-        d["x"] = r.x;
-        d["x_hat"] = r.x_hat;
-        d["u"] = r.u;
-        d["z"] = r.z;
-        d["P_diag"] = r.P_diag;
-        d["lqr_gain"] = r.lqr_gain;
-        d["spike_steps"] = py::array_t<long>(r.spike_steps.size(), r.spike_steps.data());
-        d["spike_neurons"] = py::array_t<int>(r.spike_neurons.size(), r.spike_neurons.data());
-        d["active_fraction"] = r.active_fraction;
-        d["N"] = r.N;
-        d["wall_seconds"] = r.wall_seconds;
-        return d;
+        return simulate(s, method, seed, cb, every);
       },
       py::arg("scenario"), py::arg("method"), py::arg("seed"), py::arg("progress") = py::none(),
-      py::arg("progress_every") = 0);
+      py::arg("progress_every") = 0,
+      "Run one closed-loop simulation; progress(k, steps) is called every progress_every steps (a false "
+      "return cancels the run).");
 }

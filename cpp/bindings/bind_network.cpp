@@ -8,10 +8,13 @@ namespace py = pybind11;
 using namespace snnctrl;
 
 void bind_network(py::module_& m) {
-  m.def("draw_decoders", [](const Scenario& s, std::uint64_t seed) {
-    auto d = draw_decoders(s, seed);
-    return py::make_tuple(d.D, d.Dbar);
-  });
+  m.def(
+      "draw_decoders",
+      [](const Scenario& s, std::uint64_t seed) {
+        auto d = draw_decoders(s, seed);
+        return py::make_tuple(d.D, d.Dbar);
+      },
+      py::arg("scenario"), py::arg("seed"), "The decoders (D, Dbar) a spiking run of this scenario and seed uses.");
   m.def("spike_thresholds", &spike_thresholds, py::arg("G"), py::arg("lam"), py::arg("mu"), py::arg("nu"),
-        py::arg("divisor") = 2.0);
+        py::arg("divisor") = 2.0, "Thresholds T_i = (|G_i|^2 + nu lambda + mu lambda^2) / divisor.");
 }

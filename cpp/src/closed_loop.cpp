@@ -39,6 +39,8 @@ SimulationResult simulate(const Scenario& s, const std::string& method, std::uin
   if (net) {
     r.N = net->size();
     r.active_fraction = Vec::Zero(K + 1);
+    r.active_count = Eigen::VectorXi::Zero(K + 1);
+    r.silenced_count = Eigen::VectorXi::Zero(K + 1);
   }
   Vec z = plant.measure();
   for (long k = 0;; ++k) {
@@ -53,7 +55,9 @@ SimulationResult simulate(const Scenario& s, const std::string& method, std::uin
     if (net && k > 0) {
       const auto& sp = net->last_spikes();
       std::set<int> distinct(sp.begin(), sp.end());
+      r.active_count(k) = static_cast<int>(distinct.size());
       r.active_fraction(k) = static_cast<double>(distinct.size()) / r.N;
+      r.silenced_count(k) = r.N - net->n_active();
       for (int i : sp) {
         r.spike_steps.push_back(k);
         r.spike_neurons.push_back(i);

@@ -77,6 +77,10 @@ Vec Scenario::reference(long k) const {
   return x_ref.col(std::min<long>(k, x_ref.cols() - 1));
 }
 
-long Scenario::outlier_step(const Outlier& o) const { return std::lround(o.t / dt); }
+long Scenario::step_of(double t) const { return std::lround(t / dt); }
+
+int Scenario::silenced_count(const Silencing& e) const {
+  return e.neurons.empty() ? static_cast<int>(std::lround(e.fraction * network.N)) : static_cast<int>(e.neurons.size());
+}
 
 }  // namespace snnctrl

@@ -1,5 +1,7 @@
 #include "snnctrl/scenario_io.hpp"
 
+#include "snnctrl/scenario_enums.hpp"
+
 #include <cstdio>
 #include <map>
 #include <sstream>
@@ -8,22 +10,6 @@
 namespace snnctrl {
 
 namespace {
-
-template <class E>
-using EnumTable = std::vector<std::pair<E, const char*>>;
-
-const EnumTable<ProcessNoiseModel> kProcess = {{ProcessNoiseModel::ZohSpectralDensity, "zoh"},
-                                               {ProcessNoiseModel::PaperCodeRk4, "paper-code-rk4"}};
-const EnumTable<FilterTime> kTime = {{FilterTime::Continuous, "continuous"}, {FilterTime::Discrete, "discrete"}};
-const EnumTable<FilterIntegrator> kIntegrator = {{FilterIntegrator::Exact, "exact"},
-                                                 {FilterIntegrator::PaperCodeRk4, "paper-code-rk4"}};
-const EnumTable<MeasurementDensity> kDensity = {{MeasurementDensity::RTimesDt, "R*dt"}, {MeasurementDensity::R, "R"}};
-const EnumTable<MsifCovariance> kCov = {{MsifCovariance::Own, "own"}, {MsifCovariance::Kalman, "kalman"}};
-const EnumTable<Feedback> kFeedback = {{Feedback::Estimate, "estimate"}, {Feedback::TrueState, "true-state"}};
-const EnumTable<SpikeMode> kSpike = {{SpikeMode::Impulse, "impulse"}, {SpikeMode::PaperCode, "paper-code"}};
-const EnumTable<FastWeights> kFast = {{FastWeights::Boerlin, "boerlin"}, {FastWeights::PaperCode, "paper-code"}};
-const EnumTable<InitialRates> kRates = {{InitialRates::PinvStacked, "pinv-stacked"}, {InitialRates::PinvD, "pinv-D"}};
-const EnumTable<VoltageLeak> kLeak = {{VoltageLeak::Leaky, "leaky"}, {VoltageLeak::Compensated, "compensated"}};
 
 std::string num(double v) {
   char buf[40];
@@ -99,12 +85,7 @@ struct Reader {
   template <class E>
   void operator()(const char* key, E& e, const EnumTable<E>& table) {
     const std::string& s = get(key).at(0);
-    for (const auto& p : table)
-      if (s == p.second) {
-        e = p.first;
-        return;
-      }
-    throw InvalidArgument(key, "unknown value '" + s + "'");
+    if (!enum_from_name(table, s, e)) throw InvalidArgument(key, "unknown value '" + s + "'");
   }
 };
 
@@ -122,15 +103,15 @@ void visit_fields(V& v, Scenario& s, Mat& A, Mat& B, Mat& C) {
   v("P0", s.P0);
   v("Qc", s.Qc);
   v("Rc", s.Rc);
-  v("feedback", s.feedback, kFeedback);
+  v("feedback", s.feedback, kFeedbackNames);
   v("Q", s.noise.Q);
   v("R", s.noise.R);
-  v("process_noise", s.noise.process, kProcess);
+  v("process_noise", s.noise.process, kProcessNames);
   auto& e = s.estimator;
-  v("estimator.time", e.time, kTime);
-  v("estimator.integrator", e.integrator, kIntegrator);
-  v("estimator.measurement_density", e.measurement_density, kDensity);
-  v("estimator.covariance", e.msif_covariance, kCov);
+  v("estimator.time", e.time, kTimeNames);
+  v("estimator.integrator", e.integrator, kIntegratorNames);
+  v("estimator.measurement_density", e.measurement_density, kDensityNames);
+  v("estimator.covariance", e.msif_covariance, kCovarianceNames);
   v("estimator.delta", e.delta);
   v("estimator.sat_first_channel_only", e.sat_first_channel_only);
   v("estimator.noisy_prediction", e.noisy_prediction);
@@ -143,11 +124,11 @@ void visit_fields(V& v, Scenario& s, Mat& A, Mat& B, Mat& C) {
   v("network.D_scale", n.D_scale);
   v("network.Dbar_scale", n.Dbar_scale);
   v("network.voltage_noise", n.voltage_noise);
-  v("network.spike_mode", n.spike_mode, kSpike);
-  v("network.fast_weights", n.fast_weights, kFast);
+  v("network.spike_mode", n.spike_mode, kSpikeModeNames);
+  v("network.fast_weights", n.fast_weights, kFastWeightsNames);
   v("network.threshold_divisor", n.threshold_divisor);
-  v("network.initial_rates", n.initial_rates, kRates);
-  v("network.leak", n.leak, kLeak);
+  v("network.initial_rates", n.initial_rates, kInitialRatesNames);
+  v("network.leak", n.leak, kLeakNames);
   v("network.max_spikes_per_step", n.max_spikes_per_step);
   v("network.state_scale", n.state_scale);
   v("network.normalize_columns", n.normalize_columns);

@@ -3,7 +3,6 @@
 import numpy as np
 
 from . import _core
-from ._matrices import as_matrix
 from .presets import load_scenario
 from .results import SimulationResult
 
@@ -16,7 +15,7 @@ def lqr(A, B, Q, R):
     A : array_like, shape (n, n)
         System matrix.
     B : array_like, shape (n, m)
-        Input matrix.
+        Input matrix; a flat list is one column (one row when n = 1), the core's rule.
     Q : array_like, shape (n, n)
         State weight (symmetric positive semidefinite).
     R : array_like, shape (m, m)
@@ -36,19 +35,12 @@ def lqr(A, B, Q, R):
     ValueError
         On shape mismatch, NaN/Inf, an indefinite R or an unstabilisable (A, B).
     """
-    A = as_matrix(A, "A")
+    A = _core.square_matrix(A, "A")
     n = A.shape[0]
-    if A.shape != (n, n):
-        raise ValueError(f"A: must be square, got {A.shape}")
-    B = np.asarray(B, dtype=float)
-    if B.ndim == 1:
-        B = B.reshape(n, -1) if B.size % n == 0 else B
-    B = as_matrix(B, "B")
+    B = _core.input_matrix(B, "B", n)
     if B.shape[0] != n:
         raise ValueError(f"B: expected {n} rows, got {B.shape[0]}")
-    Q = as_matrix(Q, "Q", (n, n))
-    R = as_matrix(R, "R", (B.shape[1], B.shape[1]))
-    K, S, E = _core.lqr(A, B, Q, R)
+    K, S, E = _core.lqr(A, B, _core.square_matrix(Q, "Q", n), _core.square_matrix(R, "R", B.shape[1]))
     return np.asarray(K), np.asarray(S), np.asarray(E)
 
 

@@ -9,9 +9,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .runner import state_labels  # noqa: E402
+from .labels import state_labels  # noqa: E402
 from .styles import method_style  # noqa: E402
-
 
 
 def _grid(n):

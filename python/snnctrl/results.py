@@ -8,8 +8,8 @@ class SimulationResult:
 
     Parameters
     ----------
-    raw : dict
-        The core's record of the run (arrays by name).
+    raw : snnctrl._core.SimulationResult
+        The core's record of the run (read-only arrays).
     t_avg : float
         Start of the averaging window for the averaged errors.
 
@@ -33,8 +33,10 @@ class SimulationResult:
         LQR gain ``K_c``.
     spike_steps, spike_neurons : numpy.ndarray
         Spike events as (step, neuron) pairs (spiking methods; empty otherwise).
-    active_fraction : numpy.ndarray
-        Share of neurons that spiked in each step (spiking methods).
+    active_count, active_fraction : numpy.ndarray
+        Number and share of neurons that spiked in each step (spiking methods).
+    silenced_count : numpy.ndarray
+        Number of silenced neurons in each step (spiking methods).
     N : int
         Number of neurons (0 for non-spiking methods).
     t_avg : float
@@ -43,14 +45,18 @@ class SimulationResult:
         Wall time of the run in the core.
     """
 
+    #: The arrays the core records, by name.
+    ARRAYS = ("t", "x", "x_hat", "u", "z", "P_diag", "lqr_gain", "spike_steps", "spike_neurons", "active_count",
+              "active_fraction", "silenced_count")
+
     def __init__(self, raw, t_avg):
-        self.method = raw["method"]
-        self.seed = int(raw["seed"])
-        for key in ("t", "x", "x_hat", "u", "z", "P_diag", "lqr_gain", "spike_steps", "spike_neurons",
-                    "active_fraction"):
-            setattr(self, key, np.asarray(raw[key]))
-        self.N = int(raw["N"])
-        self.wall_seconds = float(raw["wall_seconds"])
+        self.raw = raw
+        self.method = raw.method
+        self.seed = int(raw.seed)
+        for key in self.ARRAYS:
+            setattr(self, key, getattr(raw, key))
+        self.N = int(raw.N)
+        self.wall_seconds = float(raw.wall_seconds)
         self.t_avg = float(t_avg)
 
     @property

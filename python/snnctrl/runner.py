@@ -5,12 +5,12 @@ import pathlib
 
 import numpy as np
 
+from . import _core
 from .api import methods as all_methods
 from .api import simulate
+from .labels import state_labels
 from .presets import load_scenario
 from .progress import ProgressBar
-
-from . import _core
 
 #: Methods ``snnctrl run`` uses when none are given (the registry's default-run ones).
 DEFAULT_METHODS = tuple(m.name for m in _core.method_registry() if m.in_default_run)
@@ -131,25 +131,6 @@ def format_table(scenario, results, state_names=None):
     return "\n".join(lines)
 
 
-def state_labels(scenario):
-    """Readable state names for the presets' models.
-
-    Parameters
-    ----------
-    scenario : Scenario
-
-    Returns
-    -------
-    list of str
-    """
-    kind = scenario.config["model"]["kind"]
-    if kind == "clohessy-wiltshire":
-        return ["x (m)", "y (m)", "z (m)", "vx (m/s)", "vy (m/s)", "vz (m/s)"]
-    if kind == "double-integrator":
-        return ["x1", "x2"]
-    return [f"x{i + 1}" for i in range(scenario.nx)]
-
-
 def save_outputs(out_dir, scenario, seed, results, figures=True):
     """Write ``summary.json``, ``timeseries.npz`` and the figures.
 
@@ -177,10 +158,8 @@ def save_outputs(out_dir, scenario, seed, results, figures=True):
     summary = out / "summary.json"
     summary.write_text(json.dumps(summary_dict(scenario, seed, results), indent=2))
     written.append(summary)
-    arrays = {}
-    for m, r in results.items():
-        for key in ("t", "x", "x_hat", "u", "z", "P_diag", "spike_steps", "spike_neurons", "active_fraction"):
-            arrays[f"{m}/{key}"] = getattr(r, key)
+    keys = ("t", "x", "x_hat", "u", "z", "P_diag", "spike_steps", "spike_neurons", "active_fraction")
+    arrays = {f"{m}/{key}": getattr(r, key) for m, r in results.items() for key in keys}
     ts = out / "timeseries.npz"
     np.savez_compressed(ts, **arrays)
     written.append(ts)

@@ -3,7 +3,6 @@
 import numpy as np
 
 from . import _core
-from ._matrices import as_matrix
 
 
 class LinearSystem:
@@ -14,9 +13,9 @@ class LinearSystem:
     A : array_like, shape (n, n)
         System matrix.
     B : array_like, shape (n, m)
-        Input matrix.
+        Input matrix; a flat list is one column (one row when n = 1).
     C : array_like, shape (p, n)
-        Measurement matrix.
+        Measurement matrix; a flat list is one row.
 
     Raises
     ------
@@ -25,12 +24,10 @@ class LinearSystem:
     """
 
     def __init__(self, A, B, C):
-        self.A = as_matrix(A, "A")
+        self.A = np.asarray(_core.square_matrix(A, "A"))
         n = self.A.shape[0]
-        if self.A.shape != (n, n):
-            raise ValueError(f"A: must be square, got {self.A.shape}")
-        self.B = as_matrix(np.asarray(B, dtype=float).reshape(n, -1) if np.ndim(B) == 1 else B, "B")
-        self.C = as_matrix(np.atleast_2d(np.asarray(C, dtype=float)), "C")
+        self.B = np.asarray(_core.input_matrix(B, "B", n))
+        self.C = np.asarray(_core.row_matrix(C, "C"))
         if self.B.shape[0] != n:
             raise ValueError(f"B: expected {n} rows, got {self.B.shape[0]}")
         if self.C.shape[1] != n:
@@ -97,7 +94,7 @@ class LinearSystem:
         -------
         numpy.ndarray
         """
-        return np.asarray(_core.process_noise_covariance(self.A, as_matrix(Q, "Q", (self.nx, self.nx)), float(dt)))
+        return np.asarray(_core.process_noise_covariance(self.A, _core.square_matrix(Q, "Q", self.nx), float(dt)))
 
     def lqr(self, Q, R):
         """LQR gain, Riccati solution and closed-loop eigenvalues (see :func:`snnctrl.lqr`).

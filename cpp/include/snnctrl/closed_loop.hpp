@@ -15,10 +15,13 @@ struct SimulationResult {
   Mat x, x_hat, u, z;    // rows are time steps
   Mat P_diag;            // diagonal of the estimator covariance
   Mat lqr_gain;
-  // Spiking methods: events as (step, neuron), and the share of neurons active per step.
+  // Spiking methods: events as (step, neuron); per step the number of distinct neurons
+  // that spiked, its share of N, and the number of silenced neurons.
   std::vector<long> spike_steps;
   std::vector<int> spike_neurons;
+  Eigen::VectorXi active_count;
   Vec active_fraction;
+  Eigen::VectorXi silenced_count;
   int N = 0;
   double wall_seconds = 0;
 };

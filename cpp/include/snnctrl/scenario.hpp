@@ -1,5 +1,6 @@
 // Everything a closed-loop run needs, validated in one place. The Python face fills it
-// from TOML, the FMU from its resources file (scenario_io.hpp).
+// from TOML through the field table (scenario_schema.hpp), the FMU from its resources
+// file (scenario_io.hpp).
 #pragma once
 #include <cstdint>
 #include <string>
@@ -89,7 +90,11 @@ struct Scenario {
   // Throws InvalidArgument naming the first bad parameter.
   void validate() const;
   Vec reference(long k) const;  // x_ref[:, k] or zeros
-  long outlier_step(const Outlier& o) const;
+  // The one time-to-step rule: the nearest step, halves away from zero (std::lround).
+  long step_of(double t) const;
+  long outlier_step(const Outlier& o) const { return step_of(o.t); }
+  // Neurons a silencing event switches off: its list, or lround(fraction * N).
+  int silenced_count(const Silencing& e) const;
 };
 
 }  // namespace snnctrl

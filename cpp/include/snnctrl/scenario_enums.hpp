@@ -1,0 +1,59 @@
+// The names of every scenario enum, one table each: the text form (scenario_io), the
+// field table (scenario_schema) and the docs read them.
+#pragma once
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "snnctrl/presets.hpp"
+#include "snnctrl/scenario.hpp"
+
+namespace snnctrl {
+
+template <class E>
+using EnumTable = std::vector<std::pair<E, const char*>>;
+
+inline const std::vector<std::string> kModelKinds = {"double-integrator", "clohessy-wiltshire", "custom"};
+inline const EnumTable<CwVariant> kCwVariantNames = {{CwVariant::Corrected, "corrected"},
+                                                     {CwVariant::PaperCode, "paper-code"}};
+inline const EnumTable<ProcessNoiseModel> kProcessNames = {{ProcessNoiseModel::ZohSpectralDensity, "zoh"},
+                                                           {ProcessNoiseModel::PaperCodeRk4, "paper-code-rk4"}};
+inline const EnumTable<FilterTime> kTimeNames = {{FilterTime::Continuous, "continuous"},
+                                                 {FilterTime::Discrete, "discrete"}};
+inline const EnumTable<FilterIntegrator> kIntegratorNames = {{FilterIntegrator::Exact, "exact"},
+                                                             {FilterIntegrator::PaperCodeRk4, "paper-code-rk4"}};
+inline const EnumTable<MeasurementDensity> kDensityNames = {{MeasurementDensity::RTimesDt, "R*dt"},
+                                                            {MeasurementDensity::R, "R"}};
+inline const EnumTable<MsifCovariance> kCovarianceNames = {{MsifCovariance::Own, "own"},
+                                                           {MsifCovariance::Kalman, "kalman"}};
+inline const EnumTable<Feedback> kFeedbackNames = {{Feedback::Estimate, "estimate"},
+                                                   {Feedback::TrueState, "true-state"}};
+inline const EnumTable<SpikeMode> kSpikeModeNames = {{SpikeMode::Impulse, "impulse"},
+                                                     {SpikeMode::PaperCode, "paper-code"}};
+inline const EnumTable<FastWeights> kFastWeightsNames = {{FastWeights::Boerlin, "boerlin"},
+                                                         {FastWeights::PaperCode, "paper-code"}};
+inline const EnumTable<InitialRates> kInitialRatesNames = {{InitialRates::PinvStacked, "pinv-stacked"},
+                                                           {InitialRates::PinvD, "pinv-D"}};
+inline const EnumTable<VoltageLeak> kLeakNames = {{VoltageLeak::Leaky, "leaky"},
+                                                  {VoltageLeak::Compensated, "compensated"}};
+
+// The names of a table, in order.
+template <class E>
+std::vector<std::string> enum_names(const EnumTable<E>& table) {
+  std::vector<std::string> out;
+  for (const auto& p : table) out.emplace_back(p.second);
+  return out;
+}
+
+// The value called `name`; false when there is none.
+template <class E>
+bool enum_from_name(const EnumTable<E>& table, const std::string& name, E& out) {
+  for (const auto& p : table)
+    if (name == p.second) {
+      out = p.first;
+      return true;
+    }
+  return false;
+}
+
+}  // namespace snnctrl

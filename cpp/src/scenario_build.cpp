@@ -1,0 +1,354 @@
+// scenario_from_config: the rules that turn a value tree into a Scenario (types, matrix
+// shorthands, steps, reference trajectory). The field table is in scenario_schema.cpp.
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "snnctrl/presets.hpp"
+#include "snnctrl/scenario_enums.hpp"
+#include "snnctrl/scenario_schema.hpp"
+
+namespace snnctrl {
+
+namespace {
+
+using Kind = ConfigValue::Kind;
+
+std::string describe(const ConfigValue& v) {
+  std::ostringstream os;
+  switch (v.kind()) {
+    case Kind::Bool: os << "bool " << (v.as_bool() ? "true" : "false"); break;
+    case Kind::String: os << "string '" << v.as_string() << "'"; break;
+    case Kind::Int: os << "integer " << v.as_int(); break;
+    case Kind::Double: os << "float " << v.as_number(); break;
+    default: os << "a " << kind_name(v.kind());
+  }
+  return os.str();
+}
+
+// A bool is not a number and a string is not a number: only Int and Double pass.
+double number(const ConfigValue& v, const std::string& key) {
+  if (!v.is_number()) throw InvalidArgument(key, "expected a number, got " + describe(v));
+  return v.as_number();
+}
+
+// An integer in [lo, hi]; an integral float is accepted, nothing is truncated.
+long integer(const ConfigValue& v, const std::string& key, double lo, double hi) {
+  if (v.is(Kind::Int)) {
+    if (v.as_int() < lo || v.as_int() > hi)
+      throw InvalidArgument(key, "integer " + std::to_string(v.as_int()) + " out of range");
+    return static_cast<long>(v.as_int());
+  }
+  if (!v.is(Kind::Double) || !std::isfinite(v.as_number()) || std::floor(v.as_number()) != v.as_number())
+    throw InvalidArgument(key, "expected an integer, got " + describe(v));
+  if (v.as_number() < lo || v.as_number() > hi) throw InvalidArgument(key, describe(v) + " out of range");
+  return static_cast<long>(v.as_number());
+}
+
+int int32(const ConfigValue& v, const std::string& key) {
+  return static_cast<int>(integer(v, key, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+}
+
+bool flag(const ConfigValue& v, const std::string& key) {
+  if (!v.is(Kind::Bool)) throw InvalidArgument(key, "expected true or false, got " + describe(v));
+  return v.as_bool();
+}
+
+std::string text(const ConfigValue& v, const std::string& key) {
+  if (!v.is(Kind::String)) throw InvalidArgument(key, "expected a string, got " + describe(v));
+  return v.as_string();
+}
+
+template <class E>
+E choice(const ConfigValue& v, const std::string& key, const EnumTable<E>& table) {
+  E out{};
+  if (!v.is(Kind::String) || !enum_from_name(table, v.as_string(), out)) {
+    std::string names;
+    for (const auto& n : enum_names(table)) names += (names.empty() ? "" : ", ") + n;
+    throw InvalidArgument(key, describe(v) + " is not one of " + names);
+  }
+  return out;
+}
+
+std::string shape_text(long r, long c) { return "(" + std::to_string(r) + ", " + std::to_string(c) + ")"; }
+
+// A number (ndim 0), a list of numbers (1) or a list of equally long lists (2), as
+// numpy.asarray would read it; a 1-D array is returned as one row.
+struct Array {
+  int ndim;
+  Mat m;
+};
+
+Array array(const ConfigValue& v, const std::string& key) {
+  if (v.is_number()) return {0, Mat::Constant(1, 1, v.as_number())};
+  if (!v.is(Kind::List)) throw InvalidArgument(key, "expected numbers, got " + describe(v));
+  const auto& rows = v.as_list();
+  const bool nested = !rows.empty() && rows[0].is(Kind::List);
+  if (!nested) {
+    Mat m(1, rows.size());
+    for (size_t j = 0; j < rows.size(); ++j) m(0, j) = number(rows[j], key);
+    return {1, m};
+  }
+  const size_t cols = rows[0].as_list().size();
+  Mat m(rows.size(), cols);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    if (!rows[i].is(Kind::List) || rows[i].as_list().size() != cols)
+      throw InvalidArgument(key, "rows of a matrix must be lists of equal length");
+    for (size_t j = 0; j < cols; ++j) {
+      if (rows[i].as_list()[j].is(Kind::List)) throw InvalidArgument(key, "expected at most 2 dimensions");
+      m(i, j) = number(rows[i].as_list()[j], key);
+    }
+  }
+  return {2, m};
+}
+
+void finite(const Mat& m, const std::string& key) {
+  if (!m.allFinite()) throw InvalidArgument(key, "contains NaN or Inf");
+}
+
+void shape(const Mat& m, long rows, long cols, const std::string& key) {
+  if (m.rows() != rows || m.cols() != cols)
+    throw InvalidArgument(key, "expected shape " + shape_text(rows, cols) + ", got " + shape_text(m.rows(), m.cols()));
+}
+
+}  // namespace
+
+Mat square_matrix(const ConfigValue& v, const std::string& key, long n) {
+  Array a = array(v, key);
+  if (a.ndim == 0 && n < 0) throw InvalidArgument(key, "a scalar needs a known shape");
+  Mat m = a.ndim == 0 ? Mat(a.m(0, 0) * Mat::Identity(n, n)) : a.ndim == 1 ? Mat(a.m.row(0).asDiagonal()) : a.m;
+  finite(m, key);
+  if (n < 0 && m.rows() != m.cols())
+    throw InvalidArgument(key, "must be square, got " + shape_text(m.rows(), m.cols()));
+  if (n >= 0) shape(m, n, n, key);
+  return m;
+}
+
+Mat row_matrix(const ConfigValue& v, const std::string& key) {
+  Mat m = array(v, key).m;
+  finite(m, key);
+  return m;
+}
+
+Mat input_matrix(const ConfigValue& v, const std::string& key, long nx) {
+  Mat B = row_matrix(v, key);
+  if (B.rows() == 1 && nx != 1) B.transposeInPlace();
+  return B;
+}
+
+namespace {
+
+Vec vector(const ConfigValue& v, const std::string& key, long size = -1) {
+  Array a = array(v, key);
+  if (a.ndim == 2) throw InvalidArgument(key, "expected a vector, got shape " + shape_text(a.m.rows(), a.m.cols()));
+  Vec out = a.m.row(0).transpose();
+  finite(out, key);
+  if (size >= 0 && out.size() != size)
+    throw InvalidArgument(key, "expected " + std::to_string(size) + " entries, got " + std::to_string(out.size()));
+  return out;
+}
+
+LinearModel model_of(const ConfigValue& m) {
+  const auto kind = m.find("kind")->as_string();  // choices checked by complete_config
+  if (kind == "double-integrator") return double_integrator();
+  if (kind == "clohessy-wiltshire") {
+    CwVariant variant{};
+    enum_from_name(kCwVariantNames, m.find("variant")->as_string(), variant);
+    return clohessy_wiltshire(number(*m.find("mu"), "model.mu"), number(*m.find("orbit_radius"), "model.orbit_radius"),
+                              variant);
+  }
+  if (m.find("A")->is_null() || m.find("B")->is_null() || m.find("C")->is_null())
+    throw InvalidArgument("model", "kind 'custom' needs A, B and C");
+  const Mat A = square_matrix(*m.find("A"), "model.A");
+  return LinearModel(A, input_matrix(*m.find("B"), "model.B", A.rows()), row_matrix(*m.find("C"), "model.C"));
+}
+
+// numpy.interp(t, xp, fp) for one t, operation for operation (bit-identical results).
+double interp(double t, const Vec& xp, const Vec& fp) {
+  const long n = xp.size();
+  if (n == 1) return fp(0);  // left, right and the value are the same
+  if (t < xp(0)) return fp(0);
+  if (t > xp(n - 1)) return fp(n - 1);
+  if (t == xp(n - 1)) return fp(n - 1);
+  long j = static_cast<long>(std::upper_bound(xp.data(), xp.data() + n, t) - xp.data()) - 1;  // xp[j] <= t < xp[j+1]
+  if (xp(j) == t) return fp(j);
+  const double slope = (fp(j + 1) - fp(j)) / (xp(j + 1) - xp(j));
+  double y = slope * (t - xp(j)) + fp(j);
+  if (std::isnan(y)) {
+    y = slope * (t - xp(j + 1)) + fp(j + 1);
+    if (std::isnan(y) && fp(j) == fp(j + 1)) y = fp(j);
+  }
+  return y;
+}
+
+Mat reference_of(const ConfigValue& ref, long nx, long steps, double dt) {
+  if (!ref.find("x")->is_null()) {
+    const Vec x = vector(*ref.find("x"), "reference.x", nx);
+    return x.replicate(1, steps + 1);
+  }
+  const ConfigValue &times = *ref.find("times"), &values = *ref.find("values");
+  if (times.is_null() && values.is_null()) return Mat();
+  if (times.is_null() || values.is_null()) throw InvalidArgument("reference", "'times' and 'values' go together");
+  const Vec xp = vector(times, "reference.times");
+  Array v = array(values, "reference.values");
+  if (v.ndim != 2 || v.m.rows() != xp.size() || v.m.cols() != nx)
+    throw InvalidArgument("reference.values", "expected shape " + shape_text(xp.size(), nx) + ", got " +
+                                                  (v.ndim == 2 ? shape_text(v.m.rows(), v.m.cols())
+                                                               : "(" + std::to_string(v.m.cols()) + ",)"));
+  for (long i = 0; i + 1 < xp.size(); ++i)
+    if (!(xp(i + 1) > xp(i))) throw InvalidArgument("reference.times", "must be strictly increasing");
+  Mat out(nx, steps + 1);
+  for (long i = 0; i < nx; ++i) {
+    const Vec fp = v.m.col(i);
+    for (long k = 0; k <= steps; ++k) out(i, k) = interp(static_cast<double>(k) * dt, xp, fp);
+  }
+  return out;
+}
+
+double positive(const ConfigValue& v, const std::string& key) {
+  const double x = number(v, key);
+  if (!(std::isfinite(x) && x > 0)) {
+    std::ostringstream os;
+    os << "must be a positive finite number, got " << x;
+    throw InvalidArgument(key, os.str());
+  }
+  return x;
+}
+
+// Python's int(round(x)) as CPython computes it: nearest, exact halves to even.
+long round_half_even(double x, const std::string& key) {
+  if (!(x < 1e12)) throw InvalidArgument(key, "t_final / dt gives too many steps");
+  double r = std::round(x);
+  if (std::abs(x - r) == 0.5) r = 2.0 * std::round(x / 2.0);
+  return static_cast<long>(r);
+}
+
+std::vector<Outlier> outliers_of(const ConfigValue& list) {
+  std::vector<Outlier> out;
+  for (const auto& e : list.as_list()) {
+    const std::string at = "faults.outliers[" + std::to_string(out.size()) + "]";
+    out.push_back({number(*e.find("t"), at + ".t"), number(*e.find("factor"), at + ".factor")});
+  }
+  return out;
+}
+
+std::vector<Silencing> silencing_of(const ConfigValue& list) {
+  std::vector<Silencing> out;
+  for (const auto& e : list.as_list()) {
+    const std::string at = "faults.silencing[" + std::to_string(out.size()) + "]";
+    Silencing s;
+    s.t = number(*e.find("t"), at + ".t");
+    s.fraction = number(*e.find("fraction"), at + ".fraction");
+    const ConfigValue& neurons = *e.find("neurons");
+    if (!neurons.is(Kind::List)) throw InvalidArgument(at + ".neurons", "expected a list of neuron indices");
+    for (const auto& i : neurons.as_list()) s.neurons.push_back(int32(i, at + ".neurons"));
+    out.push_back(s);
+  }
+  return out;
+}
+
+// Lists of tables: each entry a table of the item keys, required ones present, defaults
+// filled in.
+ConfigValue complete_items(const ConfigValue& v, const FieldInfo& f) {
+  const std::string key = f.dotted();
+  if (!v.is(Kind::List)) throw InvalidArgument(key, "expected a list of tables, got " + describe(v));
+  ConfigValue out = ConfigValue::list();
+  for (size_t i = 0; i < v.as_list().size(); ++i) {
+    const auto& e = v.as_list()[i];
+    const std::string at = key + "[" + std::to_string(i) + "]";
+    if (!e.is(Kind::Table)) throw InvalidArgument(at, "expected a table");
+    std::string known;
+    for (const auto& item : f.items) known += (known.empty() ? "" : ", ") + item.key;
+    for (const auto& kv : e.as_table()) {
+      bool ok = false;
+      for (const auto& item : f.items) ok = ok || item.key == kv.first;
+      if (!ok) throw InvalidArgument(at + "." + kv.first, "unknown key (known: " + known + ")");
+    }
+    ConfigValue filled = ConfigValue::table();
+    for (const auto& item : f.items) {
+      const ConfigValue* given = e.find(item.key);
+      if (!given && item.required) throw InvalidArgument(at + "." + item.key, "required but missing");
+      filled.set(item.key, given ? *given : item.default_value);
+    }
+    out.as_list().push_back(filled);
+  }
+  return out;
+}
+
+}  // namespace
+
+Scenario scenario_from_config(const ConfigValue& raw) {
+  const ConfigValue c = complete_config(raw);
+  auto get = [&c](const char* section, const char* key) -> const ConfigValue& {
+    return *c.find(section)->find(key);
+  };
+  auto num = [&](const char* section, const char* key) {
+    return number(get(section, key), std::string(section) + "." + key);
+  };
+  Scenario s;
+  {  // the core keeps the first word (its text form is one line per field)
+    std::istringstream words(text(*c.find("name"), "name"));
+    s.name.clear();
+    words >> s.name;
+    text(*c.find("description"), "description");
+  }
+  s.model = model_of(*c.find("model"));
+  const long nx = s.model.nx(), nu = s.model.nu(), nz = s.model.nz();
+  s.dt = positive(get("simulation", "dt"), "simulation.dt");
+  const double t_final = positive(get("simulation", "t_final"), "simulation.t_final");
+  s.steps = round_half_even(t_final / s.dt, "simulation.t_final");
+  s.t_avg = num("simulation", "t_avg");
+  s.x0 = vector(get("simulation", "x0"), "simulation.x0", nx);
+  const ConfigValue& xhat0 = get("simulation", "xhat0");
+  s.xhat0 = xhat0.is_null() ? s.x0 : vector(xhat0, "simulation.xhat0", nx);
+  s.P0 = square_matrix(get("simulation", "P0"), "simulation.P0", nx);
+  s.Qc = square_matrix(get("controller", "Qc"), "controller.Qc", nx);
+  s.Rc = square_matrix(get("controller", "Rc"), "controller.Rc", nu);
+  s.feedback = choice(get("controller", "feedback"), "controller.feedback", kFeedbackNames);
+  s.noise.Q = square_matrix(get("noise", "Q"), "noise.Q", nx);
+  s.noise.R = square_matrix(get("noise", "R"), "noise.R", nz);
+  s.noise.process = choice(get("noise", "process"), "noise.process", kProcessNames);
+  auto& e = s.estimator;
+  e.time = choice(get("estimator", "time"), "estimator.time", kTimeNames);
+  e.integrator = choice(get("estimator", "integrator"), "estimator.integrator", kIntegratorNames);
+  e.measurement_density =
+      choice(get("estimator", "measurement_density"), "estimator.measurement_density", kDensityNames);
+  e.msif_covariance = choice(get("estimator", "covariance"), "estimator.covariance", kCovarianceNames);
+  e.delta = num("estimator", "delta");
+  e.sat_first_channel_only = flag(get("estimator", "sat_first_channel_only"), "estimator.sat_first_channel_only");
+  e.noisy_prediction = flag(get("estimator", "noisy_prediction"), "estimator.noisy_prediction");
+  e.model_scale = num("faults", "model_scale");
+  auto& n = s.network;
+  n.N = int32(get("network", "N"), "network.N");
+  n.lam = num("network", "lambda");
+  n.mu = num("network", "mu");
+  n.nu = num("network", "nu");
+  n.D_scale = num("network", "D_scale");
+  n.Dbar_scale = num("network", "Dbar_scale");
+  n.voltage_noise = num("network", "voltage_noise");
+  n.spike_mode = choice(get("network", "spike_mode"), "network.spike_mode", kSpikeModeNames);
+  n.fast_weights = choice(get("network", "fast_weights"), "network.fast_weights", kFastWeightsNames);
+  n.threshold_divisor = num("network", "threshold_divisor");
+  n.initial_rates = choice(get("network", "initial_rates"), "network.initial_rates", kInitialRatesNames);
+  n.leak = choice(get("network", "leak"), "network.leak", kLeakNames);
+  n.max_spikes_per_step = int32(get("network", "max_spikes_per_step"), "network.max_spikes_per_step");
+  const ConfigValue& scale = get("network", "state_scale");
+  if (!scale.is_null()) n.state_scale = vector(scale, "network.state_scale", nx);
+  n.normalize_columns = flag(get("network", "normalize_columns"), "network.normalize_columns");
+  for (const char* key : {"D", "Dbar"}) {
+    const ConfigValue& d = get("network", key);
+    if (d.is_null()) continue;
+    const std::string name = std::string("network.") + key;
+    Mat m = row_matrix(d, name);
+    shape(m, nx, n.N, name);
+    (std::string(key) == "D" ? n.D : n.Dbar) = m;
+  }
+  s.x_ref = reference_of(*c.find("reference"), nx, s.steps, s.dt);
+  s.divergence_limit = num("simulation", "divergence_limit");
+  s.noise.outliers = outliers_of(complete_items(get("faults", "outliers"), *find_field("faults", "outliers")));
+  n.silencing = silencing_of(complete_items(get("faults", "silencing"), *find_field("faults", "silencing")));
+  s.validate();
+  return s;
+}
+
+}  // namespace snnctrl

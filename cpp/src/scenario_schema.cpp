@@ -1,0 +1,233 @@
+#include "snnctrl/scenario_schema.hpp"
+
+#include <algorithm>
+
+#include "snnctrl/scenario_enums.hpp"
+#include "snnctrl/types.hpp"
+
+namespace snnctrl {
+
+namespace {
+
+using CV = ConfigValue;
+using T = FieldType;
+
+FieldInfo field(const char* section, const char* key, T type, CV def, const char* doc, const char* shape = "",
+                const char* default_doc = "") {
+  FieldInfo f;
+  f.section = section;
+  f.key = key;
+  f.type = type;
+  f.default_value = std::move(def);
+  f.doc = doc;
+  f.shape = shape;
+  f.default_doc = default_doc;
+  return f;
+}
+
+FieldInfo required(const char* section, const char* key, T type, const char* doc, const char* shape = "") {
+  FieldInfo f = field(section, key, type, CV(), doc, shape);
+  f.required = true;
+  return f;
+}
+
+FieldInfo with_choices(FieldInfo f, std::vector<std::string> names) {
+  f.choices = std::move(names);
+  return f;
+}
+
+template <class E>
+FieldInfo choice(const char* section, const char* key, const EnumTable<E>& table, const char* doc) {
+  FieldInfo f = field(section, key, T::Enum, CV::string(table.front().second), doc);
+  f.choices = enum_names(table);
+  return f;
+}
+
+FieldInfo tables(const char* section, const char* key, const char* doc, std::vector<FieldInfo> items) {
+  FieldInfo f = field(section, key, T::Tables, CV::list(), doc);
+  f.items = std::move(items);
+  return f;
+}
+
+std::vector<FieldInfo> make_fields() {
+  const CV none;
+  std::vector<FieldInfo> f = {
+      field("", "name", T::String, CV::string("custom"), "shown in tables and reports (the core keeps the first word)"),
+      field("", "description", T::String, CV::string(""), "one line for `snnctrl scenarios`"),
+      with_choices(required("model", "kind", T::Enum,
+                            "`double-integrator` (workbench), `clohessy-wiltshire` (rendezvous) or `custom`"),
+                   kModelKinds),
+      choice("model", "variant", kCwVariantNames,
+             "CW only: `paper-code` reproduces the published matrix (see theory.md section 1)"),
+      field("model", "mu", T::Float, CV::real(398600.0), "CW only: gravitational parameter (km^3/s^2)"),
+      field("model", "orbit_radius", T::Float, CV::real(6771.0), "CW only: orbit radius (km)"),
+      field("model", "A", T::Matrix, none, "custom only: system matrix", "nx x nx", "-"),
+      field("model", "B", T::Matrix, none,
+            "custom only: input matrix; a flat list is one column (one row when nx = 1)", "nx x nu", "-"),
+      field("model", "C", T::Matrix, none, "custom only: measurement matrix; a flat list is one row", "nz x nx",
+            "-"),
+      required("simulation", "dt", T::Float, "step (s), > 0"),
+      required("simulation", "t_final", T::Float, "horizon (s); steps = round(t_final / dt), ties to even"),
+      field("simulation", "t_avg", T::Float, CV::real(0.0), "averaged errors use t >= t_avg"),
+      required("simulation", "x0", T::Vector, "true initial state", "nx"),
+      field("simulation", "xhat0", T::Vector, none, "initial estimate (and encoded initial rates)", "nx", "x0"),
+      required("simulation", "P0", T::Matrix, "initial estimator covariance", "nx x nx"),
+      field("simulation", "divergence_limit", T::Float, CV::real(1e8),
+            "a run stops with `SimulationDiverged` when any \\|x\\| exceeds this times max(1, \\|x0\\|)"),
+      required("noise", "Q", T::Matrix, "process noise spectral density (state^2/s)", "nx x nx"),
+      required("noise", "R", T::Matrix, "sensor noise covariance of one sample", "nz x nz"),
+      choice("noise", "process", kProcessNames,
+             "`zoh`: exact discretisation of the density; `paper-code-rk4`: RK4 with a draw per stage "
+             "(published code)"),
+      required("controller", "Qc", T::Matrix, "LQR state weight", "nx x nx"),
+      required("controller", "Rc", T::Matrix, "LQR input weight", "nu x nu"),
+      choice("controller", "feedback", kFeedbackNames,
+             "`true-state`: the non-spiking methods feed the true state to the LQR (published code)"),
+      choice("estimator", "time", kTimeNames, "`discrete`: discrete Kalman / MSIF (non-spiking methods only)"),
+      choice("estimator", "integrator", kIntegratorNames,
+             "`paper-code-rk4`: RK4 with frozen innovation, RK4 Riccati; also makes the network use the paper's "
+             "continuous weights"),
+      choice("estimator", "measurement_density", kDensityNames,
+             "density of the sampled noise for the continuous filter; `R` as in the code"),
+      choice("estimator", "covariance", kCovarianceNames,
+             "MSIF propagates its own error covariance; `kalman`: the Kalman-Bucy Riccati ODE (Eq. 15)"),
+      field("estimator", "delta", T::Float, CV::real(0.005), "MSIF/SIF boundary layer, > 0"),
+      field("estimator", "sat_first_channel_only", T::Bool, CV::boolean(false),
+            "published case-2 bug (only channel 1 clipped)"),
+      field("estimator", "noisy_prediction", T::Bool, CV::boolean(false),
+            "published code's noisy predicted measurement"),
+      field("network", "N", T::Int, CV::integer(250), "neurons, integer >= 1"),
+      field("network", "lambda", T::Float, CV::real(0.01), "leak of voltages and rates (1/s), > 0"),
+      field("network", "mu", T::Float, CV::real(0.005), "quadratic rate cost, >= 0"),
+      field("network", "nu", T::Float, CV::real(0.005), "L1 rate cost, >= 0"),
+      field("network", "D_scale", T::Float, CV::real(0.25), "standard deviation of the Gaussian decoder D"),
+      field("network", "Dbar_scale", T::Float, CV::real(1.0 / 300.0),
+            "standard deviation of the Gaussian decoder Dbar"),
+      field("network", "voltage_noise", T::Float, CV::real(0.0),
+            "density of the voltage noise eta (paper-code: std per RK4 stage)"),
+      choice("network", "spike_mode", kSpikeModeNames, "`paper-code`: held unit pulses, RK4"),
+      choice("network", "fast_weights", kFastWeightsNames,
+             "`paper-code`: net fast weight -(D^T D + Dbar^T Dbar), thresholds from D"),
+      field("network", "threshold_divisor", T::Float, CV::real(2.0), "Eq. (7) divides by 2; the case-1 code by 6"),
+      choice("network", "initial_rates", kInitialRatesNames, "`pinv-D`: r0 = pinv(D) x0"),
+      choice("network", "leak", kLeakNames, "`compensated`: voltages without the leak's loss (improved design)"),
+      field("network", "max_spikes_per_step", T::Int, CV::integer(0),
+            "runaway guard (0: 4 N + 100): more spikes in one step stop the run with an error"),
+      field("network", "state_scale", T::Vector, none, "network coordinates x / scale (improved design)", "nx",
+            "none"),
+      field("network", "normalize_columns", T::Bool, CV::boolean(false), "decoder columns scaled to norm D_scale"),
+      field("network", "D", T::Matrix, none, "explicit decoder instead of a random one; a flat list is one row",
+            "nx x N", "-"),
+      field("network", "Dbar", T::Matrix, none, "explicit decoder Dbar; a flat list is one row", "nx x N", "-"),
+      field("faults", "model_scale", T::Float, CV::real(1.0),
+            "estimators and network use model_scale * A (model uncertainty)"),
+      tables("faults", "outliers", "`[{t = 3.0, factor = 500.0}, ...]`: sensor noise times factor at that sample",
+             {required("", "t", T::Float, "time of the sample (s)"),
+              required("", "factor", T::Float, "sensor noise factor, > 0")}),
+      tables("faults", "silencing",
+             "`[{t = 3.0, fraction = 0.3}, {t = 6.0, neurons = [0, 5]}]`: neurons that stop spiking from t on "
+             "(fractions nested; round(fraction * N) neurons, halves away from zero)",
+             {required("", "t", T::Float, "time (s)"),
+              field("", "fraction", T::Float, CV::real(0.0), "share of N silenced, in [0, 1]"),
+              field("", "neurons", T::Vector, CV::list(), "explicit 0-based indices (used when non-empty)")}),
+      field("reference", "x", T::Vector, none, "constant desired state", "nx", "zero"),
+      field("reference", "times", T::Vector, none, "times of a piecewise-linear desired state (increasing)", "",
+            "-"),
+      field("reference", "values", T::Matrix, none, "desired states at `times`, one row per time", "len(times) x nx",
+            "-"),
+  };
+  return f;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+std::vector<std::string> keys_of(const std::string& section) {
+  std::vector<std::string> out;
+  for (const auto& f : scenario_fields())
+    if (f.section == section) out.push_back(f.key);
+  return out;
+}
+
+bool is_choice(const ConfigValue& v, const std::vector<std::string>& choices) {
+  return v.is(ConfigValue::Kind::String) && std::find(choices.begin(), choices.end(), v.as_string()) != choices.end();
+}
+
+}  // namespace
+
+const char* field_type_name(FieldType t) {
+  switch (t) {
+    case T::Float: return "float";
+    case T::Int: return "int";
+    case T::Bool: return "bool";
+    case T::String: return "string";
+    case T::Enum: return "enum";
+    case T::Vector: return "vector";
+    case T::Matrix: return "matrix";
+    case T::Tables: return "list of tables";
+  }
+  return "?";
+}
+
+const std::vector<FieldInfo>& scenario_fields() {
+  static const std::vector<FieldInfo> fields = make_fields();
+  return fields;
+}
+
+std::vector<std::string> scenario_sections() {
+  std::vector<std::string> out;
+  for (const auto& f : scenario_fields())
+    if (!f.section.empty() && (out.empty() || out.back() != f.section)) out.push_back(f.section);
+  return out;
+}
+
+const FieldInfo* find_field(const std::string& section, const std::string& key) {
+  for (const auto& f : scenario_fields())
+    if (f.section == section && f.key == key) return &f;
+  return nullptr;
+}
+
+ConfigValue complete_config(const ConfigValue& raw) {
+  if (!raw.is(ConfigValue::Kind::Table)) throw InvalidArgument("scenario", "expected a table of sections");
+  const auto sections = scenario_sections();
+  for (const auto& kv : raw.as_table()) {
+    const bool is_section = std::find(sections.begin(), sections.end(), kv.first) != sections.end();
+    if (!is_section && !find_field("", kv.first)) {
+      auto known = keys_of("");
+      known.insert(known.end(), sections.begin(), sections.end());
+      throw InvalidArgument(kv.first, "unknown top-level key or section (known: " + joined(known) + ")");
+    }
+  }
+  ConfigValue out = ConfigValue::table();
+  for (const auto& section : sections) {
+    const ConfigValue* given = raw.find(section);
+    if (given && !given->is(ConfigValue::Kind::Table)) throw InvalidArgument(section, "expected a table");
+    if (given)
+      for (const auto& kv : given->as_table())
+        if (!find_field(section, kv.first))
+          throw InvalidArgument(section + "." + kv.first, "unknown key (known: " + joined(keys_of(section)) + ")");
+    ConfigValue merged = ConfigValue::table();
+    for (const auto& f : scenario_fields()) {
+      if (f.section != section) continue;
+      const ConfigValue* v = given ? given->find(f.key) : nullptr;
+      if (!v && f.required) throw InvalidArgument(f.dotted(), "required but missing");
+      if (v && !f.choices.empty() && !is_choice(*v, f.choices))
+        throw InvalidArgument(f.dotted(), (v->is(ConfigValue::Kind::String) ? "'" + v->as_string() + "'"
+                                                                            : std::string("a ") + kind_name(v->kind())) +
+                                              " is not one of " + joined(f.choices));
+      merged.set(f.key, v ? *v : f.default_value);
+    }
+    out.set(section, merged);
+  }
+  for (const auto& f : scenario_fields())
+    if (f.section.empty()) {
+      const ConfigValue* v = raw.find(f.key);
+      out.set(f.key, v ? *v : f.default_value);
+    }
+  return out;
+}
+
+}  // namespace snnctrl
