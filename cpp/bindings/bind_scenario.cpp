@@ -117,6 +117,15 @@ void bind_scenario(py::module_& m) {
       "row_matrix", [](py::object C, const std::string& name) { return row_matrix(to_config(C, name), name); },
       py::arg("C"), py::arg("name"), "C as a matrix by the core's one rule: a number is 1 x 1, a flat list one row.");
 
+  m.def(
+      "linear_model",
+      [](py::object A, py::object B, py::object C) {
+        const LinearModel lm = linear_model(to_config(A, "A"), to_config(B, "B"), to_config(C, "C"));
+        return py::make_tuple(lm.A, lm.B, lm.C);
+      },
+      py::arg("A"), py::arg("B"), py::arg("C"),
+      "(A, B, C) checked and shaped by the core's rules (those of a custom scenario model).");
+
   py::class_<Scenario>(m, "Scenario", "A validated closed-loop scenario of the core.")
       .def_static(
           "from_dict", [](const py::dict& config) { return scenario_from_config(to_config(config, "")); },

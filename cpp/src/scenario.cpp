@@ -6,70 +6,70 @@ namespace snnctrl {
 
 void Scenario::validate() const {
   const long nx = model.nx(), nu = model.nu(), nz = model.nz();
-  require_positive(dt, "dt");
-  if (steps < 1) throw InvalidArgument("steps", "the horizon must hold at least one step (t_final >= dt)");
-  if (!std::isfinite(t_avg) || t_avg < 0) throw InvalidArgument("t_avg", "must be finite and >= 0");
-  if (t_avg > dt * steps) throw InvalidArgument("t_avg", "lies beyond the end of the run");
-  require_shape(x0, nx, 1, "x0");
-  require_finite(x0, "x0");
-  require_shape(xhat0, nx, 1, "xhat0");
-  require_finite(xhat0, "xhat0");
-  require_shape(P0, nx, nx, "P0");
-  require_symmetric_psd(P0, "P0");
-  require_shape(Qc, nx, nx, "Qc");
-  require_symmetric_psd(Qc, "Qc");
-  require_shape(Rc, nu, nu, "Rc");
-  require_symmetric_psd(Rc, "Rc");
+  require_positive(dt, "simulation.dt");
+  if (steps < 1) throw InvalidArgument("simulation.t_final", "the horizon must hold at least one step (t_final >= dt)");
+  if (!std::isfinite(t_avg) || t_avg < 0) throw InvalidArgument("simulation.t_avg", "must be finite and >= 0");
+  if (t_avg > dt * steps) throw InvalidArgument("simulation.t_avg", "lies beyond the end of the run");
+  require_shape(x0, nx, 1, "simulation.x0");
+  require_finite(x0, "simulation.x0");
+  require_shape(xhat0, nx, 1, "simulation.xhat0");
+  require_finite(xhat0, "simulation.xhat0");
+  require_shape(P0, nx, nx, "simulation.P0");
+  require_symmetric_psd(P0, "simulation.P0");
+  require_shape(Qc, nx, nx, "controller.Qc");
+  require_symmetric_psd(Qc, "controller.Qc");
+  require_shape(Rc, nu, nu, "controller.Rc");
+  require_symmetric_psd(Rc, "controller.Rc");
   Eigen::SelfAdjointEigenSolver<Mat> esrc(Rc);
-  if (esrc.eigenvalues().minCoeff() <= 0) throw InvalidArgument("Rc", "must be positive definite");
-  require_shape(noise.Q, nx, nx, "Q");
-  require_symmetric_psd(noise.Q, "Q");
-  require_shape(noise.R, nz, nz, "R");
-  require_symmetric_psd(noise.R, "R");
+  if (esrc.eigenvalues().minCoeff() <= 0) throw InvalidArgument("controller.Rc", "must be positive definite");
+  require_shape(noise.Q, nx, nx, "noise.Q");
+  require_symmetric_psd(noise.Q, "noise.Q");
+  require_shape(noise.R, nz, nz, "noise.R");
+  require_symmetric_psd(noise.R, "noise.R");
   Eigen::SelfAdjointEigenSolver<Mat> esr(noise.R);
-  if (esr.eigenvalues().minCoeff() <= 0) throw InvalidArgument("R", "must be positive definite");
+  if (esr.eigenvalues().minCoeff() <= 0) throw InvalidArgument("noise.R", "must be positive definite");
   for (const auto& o : noise.outliers) {
-    if (!std::isfinite(o.t) || o.t < 0 || o.t > dt * steps) throw InvalidArgument("outliers.t", "must lie within the run");
-    if (!std::isfinite(o.factor) || o.factor <= 0) throw InvalidArgument("outliers.factor", "must be positive");
+    if (!std::isfinite(o.t) || o.t < 0 || o.t > dt * steps) throw InvalidArgument("faults.outliers.t", "must lie within the run");
+    if (!std::isfinite(o.factor) || o.factor <= 0) throw InvalidArgument("faults.outliers.factor", "must be positive");
   }
-  require_positive(estimator.delta, "delta");
-  require_positive(estimator.model_scale, "model_scale");
+  require_positive(estimator.delta, "estimator.delta");
+  require_positive(estimator.model_scale, "faults.model_scale");
   const auto& n = network;
-  if (n.N < 1) throw InvalidArgument("N", "the network needs at least one neuron");
-  require_positive(n.lam, "lambda");
-  if (!std::isfinite(n.mu) || n.mu < 0) throw InvalidArgument("mu", "must be finite and >= 0");
-  if (!std::isfinite(n.nu) || n.nu < 0) throw InvalidArgument("nu", "must be finite and >= 0");
-  require_positive(n.D_scale, "D_scale");
-  if (!std::isfinite(n.Dbar_scale) || n.Dbar_scale < 0) throw InvalidArgument("Dbar_scale", "must be finite and >= 0");
+  if (n.N < 1) throw InvalidArgument("network.N", "the network needs at least one neuron");
+  require_positive(n.lam, "network.lambda");
+  if (!std::isfinite(n.mu) || n.mu < 0) throw InvalidArgument("network.mu", "must be finite and >= 0");
+  if (!std::isfinite(n.nu) || n.nu < 0) throw InvalidArgument("network.nu", "must be finite and >= 0");
+  require_positive(n.D_scale, "network.D_scale");
+  if (!std::isfinite(n.Dbar_scale) || n.Dbar_scale < 0) throw InvalidArgument("network.Dbar_scale", "must be finite and >= 0");
   if (!std::isfinite(n.voltage_noise) || n.voltage_noise < 0)
-    throw InvalidArgument("voltage_noise", "must be finite and >= 0");
-  require_positive(n.threshold_divisor, "threshold_divisor");
-  if (n.max_spikes_per_step < 0) throw InvalidArgument("max_spikes_per_step", "must be >= 0");
+    throw InvalidArgument("network.voltage_noise", "must be finite and >= 0");
+  require_positive(n.threshold_divisor, "network.threshold_divisor");
+  if (n.max_spikes_per_step < 0) throw InvalidArgument("network.max_spikes_per_step", "must be >= 0");
   if (n.state_scale.size() != 0) {
-    require_shape(n.state_scale, nx, 1, "state_scale");
+    require_shape(n.state_scale, nx, 1, "network.state_scale");
     if (!n.state_scale.allFinite() || n.state_scale.minCoeff() <= 0)
-      throw InvalidArgument("state_scale", "every entry must be positive and finite");
+      throw InvalidArgument("network.state_scale", "every entry must be positive and finite");
   }
   if (n.D.size() != 0) {
-    require_shape(n.D, nx, n.N, "D");
-    require_finite(n.D, "D");
+    require_shape(n.D, nx, n.N, "network.D");
+    require_finite(n.D, "network.D");
   }
   if (n.Dbar.size() != 0) {
-    require_shape(n.Dbar, nx, n.N, "Dbar");
-    require_finite(n.Dbar, "Dbar");
+    require_shape(n.Dbar, nx, n.N, "network.Dbar");
+    require_finite(n.Dbar, "network.Dbar");
   }
   for (const auto& s : n.silencing) {
-    if (!std::isfinite(s.t) || s.t < 0) throw InvalidArgument("silencing.t", "must be finite and >= 0");
+    if (!std::isfinite(s.t) || s.t < 0) throw InvalidArgument("faults.silencing.t", "must be finite and >= 0");
     if (!std::isfinite(s.fraction) || s.fraction < 0 || s.fraction > 1)
-      throw InvalidArgument("silencing.fraction", "must lie in [0, 1]");
+      throw InvalidArgument("faults.silencing.fraction", "must lie in [0, 1]");
     for (int i : s.neurons)
-      if (i < 0 || i >= n.N) throw InvalidArgument("silencing.neurons", "index out of range [0, N)");
+      if (i < 0 || i >= n.N) throw InvalidArgument("faults.silencing.neurons", "index out of range [0, N)");
   }
   if (x_ref.size() != 0) {
-    require_shape(x_ref, nx, steps + 1, "x_ref");
-    require_finite(x_ref, "x_ref");
+    require_shape(x_ref, nx, steps + 1, "reference");
+    require_finite(x_ref, "reference");
   }
-  if (!(divergence_limit > 0)) throw InvalidArgument("divergence_limit", "must be positive");
+  if (!(divergence_limit > 0)) throw InvalidArgument("simulation.divergence_limit", "must be positive");
 }
 
 Vec Scenario::reference(long k) const {

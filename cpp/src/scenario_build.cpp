@@ -113,6 +113,16 @@ void shape(const Mat& m, long rows, long cols, const std::string& key) {
 
 }  // namespace
 
+LinearModel linear_model(const ConfigValue& a, const ConfigValue& b, const ConfigValue& c, const std::string& prefix) {
+  const Mat A = square_matrix(a, prefix + "A");
+  const Mat B = input_matrix(b, prefix + "B", A.rows()), C = row_matrix(c, prefix + "C");
+  try {
+    return LinearModel(A, B, C);
+  } catch (const InvalidArgument& e) {  // the model names its matrices "A", "B", "C"
+    throw InvalidArgument(prefix + e.parameter(), std::string(e.what()).substr(e.parameter().size() + 2));
+  }
+}
+
 Mat square_matrix(const ConfigValue& v, const std::string& key, long n) {
   Array a = array(v, key);
   if (a.ndim == 0 && n < 0) throw InvalidArgument(key, "a scalar needs a known shape");
@@ -159,8 +169,7 @@ LinearModel model_of(const ConfigValue& m) {
   }
   if (m.find("A")->is_null() || m.find("B")->is_null() || m.find("C")->is_null())
     throw InvalidArgument("model", "kind 'custom' needs A, B and C");
-  const Mat A = square_matrix(*m.find("A"), "model.A");
-  return LinearModel(A, input_matrix(*m.find("B"), "model.B", A.rows()), row_matrix(*m.find("C"), "model.C"));
+  return linear_model(*m.find("A"), *m.find("B"), *m.find("C"), "model.");
 }
 
 // numpy.interp(t, xp, fp) for one t, operation for operation (bit-identical results).

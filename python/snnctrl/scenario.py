@@ -103,50 +103,15 @@ class Scenario:
             cfg[section][key] = value
         return Scenario(cfg, source=f"{self.source} (overridden)")
 
-    @property
-    def name(self):
-        """Scenario name."""
-        return self.config["name"]
-
-    @property
-    def dt(self):
-        """Step length in seconds."""
-        return self._core.dt
-
-    @property
-    def steps(self):
-        """Number of steps of a run (``round(t_final / dt)``, computed by the core)."""
-        return self._core.steps
-
-    @property
-    def t_avg(self):
-        """Start of the averaging window for the averaged errors (s)."""
-        return self._core.t_avg
-
-    @property
-    def A(self):
-        """True system matrix."""
-        return np.array(self._core.A)
-
-    @property
-    def B(self):
-        """Input matrix."""
-        return np.array(self._core.B)
-
-    @property
-    def C(self):
-        """Measurement matrix."""
-        return np.array(self._core.C)
-
-    @property
-    def nx(self):
-        """Number of states."""
-        return self._core.nx
-
-    @property
-    def N(self):
-        """Number of neurons of the spiking methods."""
-        return self._core.N
+    name = property(lambda self: self.config["name"], doc="Scenario name.")
+    dt = property(lambda self: self._core.dt, doc="Step length in seconds.")
+    steps = property(lambda self: self._core.steps, doc="Number of steps of a run (the core's round(t_final / dt)).")
+    t_avg = property(lambda self: self._core.t_avg, doc="Start of the averaging window for the averaged errors (s).")
+    A = property(lambda self: np.array(self._core.A), doc="True system matrix.")
+    B = property(lambda self: np.array(self._core.B), doc="Input matrix.")
+    C = property(lambda self: np.array(self._core.C), doc="Measurement matrix.")
+    nx = property(lambda self: self._core.nx, doc="Number of states.")
+    N = property(lambda self: self._core.N, doc="Number of neurons of the spiking methods.")
 
     def step_of(self, t):
         """The step of time ``t`` (the core's rule for outliers and silencing).

@@ -3,6 +3,7 @@
 import numpy as np
 
 from . import _core
+from .api import lqr as _lqr
 
 
 class LinearSystem:
@@ -24,14 +25,7 @@ class LinearSystem:
     """
 
     def __init__(self, A, B, C):
-        self.A = np.asarray(_core.square_matrix(A, "A"))
-        n = self.A.shape[0]
-        self.B = np.asarray(_core.input_matrix(B, "B", n))
-        self.C = np.asarray(_core.row_matrix(C, "C"))
-        if self.B.shape[0] != n:
-            raise ValueError(f"B: expected {n} rows, got {self.B.shape[0]}")
-        if self.C.shape[1] != n:
-            raise ValueError(f"C: expected {n} columns, got {self.C.shape[1]}")
+        self.A, self.B, self.C = (np.asarray(m) for m in _core.linear_model(A, B, C))
 
     @property
     def nx(self):
@@ -110,9 +104,7 @@ class LinearSystem:
         -------
         K, S, E : numpy.ndarray
         """
-        from .api import lqr
-
-        return lqr(self.A, self.B, Q, R)
+        return _lqr(self.A, self.B, Q, R)
 
     def __repr__(self):
         return f"LinearSystem(nx={self.nx}, nu={self.B.shape[1]}, nz={self.C.shape[0]})"

@@ -99,7 +99,7 @@ TEST(Scenario, ValidationNamesTheParameter) {
     s.validate();
     FAIL();
   } catch (const InvalidArgument& e) {
-    EXPECT_EQ(e.parameter(), "dt");
+    EXPECT_EQ(e.parameter(), "simulation.dt");
   }
   s = fixtures::workbench();
   s.network.N = 0;

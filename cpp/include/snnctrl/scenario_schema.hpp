@@ -54,5 +54,9 @@ Mat square_matrix(const ConfigValue& v, const std::string& key, long n = -1);
 // column (one input). Entries must be finite. Throws InvalidArgument naming `key`.
 Mat row_matrix(const ConfigValue& v, const std::string& key);
 Mat input_matrix(const ConfigValue& v, const std::string& key, long nx);
+// A model from A (square_matrix), B (input_matrix) and C (row_matrix); errors name
+// prefix + "A", "B" or "C".
+LinearModel linear_model(const ConfigValue& A, const ConfigValue& B, const ConfigValue& C,
+                         const std::string& prefix = "");
 
 }  // namespace snnctrl

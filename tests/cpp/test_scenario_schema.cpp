@@ -1,0 +1,118 @@
+// The field table and the loader from a value tree: types, defaults, choices, steps,
+// the reference trajectory, and the text form of a loaded scenario.
+#include <gtest/gtest.h>
+
+#include "snnctrl/scenario_io.hpp"
+#include "snnctrl/scenario_schema.hpp"
+
+using namespace snnctrl;
+using CV = ConfigValue;
+
+namespace {
+
+CV nums(std::initializer_list<double> v) {
+  CV out = CV::list();
+  for (double x : v) out.as_list().push_back(CV::real(x));
+  return out;
+}
+
+CV workbench() {
+  CV model = CV::table({{"kind", CV::string("double-integrator")}});
+  CV sim = CV::table({{"dt", CV::real(0.01)}, {"t_final", CV::integer(3)}, {"x0", nums({10, 1})},
+                      {"P0", nums({0.1, 0.2})}});
+  CV noise = CV::table({{"Q", CV::real(1e-3)}, {"R", nums({0.01})}});
+  CV ctrl = CV::table({{"Qc", CV::integer(1)}, {"Rc", CV::real(1)}});
+  return CV::table({{"name", CV::string("wb test")}, {"model", model}, {"simulation", sim}, {"noise", noise},
+                    {"controller", ctrl}});
+}
+
+std::string error_of(const CV& c) {
+  try {
+    scenario_from_config(c);
+  } catch (const InvalidArgument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+CV with(CV c, const std::string& section, const std::string& key, CV v) {
+  CV s = c.find(section) ? *c.find(section) : CV::table();
+  s.set(key, std::move(v));
+  c.set(section, s);
+  return c;
+}
+
+}  // namespace
+
+TEST(ScenarioSchema, DefaultsAndDerivedFields) {
+  const Scenario s = scenario_from_config(workbench());
+  EXPECT_EQ(s.name, "wb");
+  EXPECT_EQ(s.steps, 300);
+  EXPECT_EQ(s.network.N, 250);
+  EXPECT_DOUBLE_EQ(s.network.Dbar_scale, 1.0 / 300.0);
+  EXPECT_EQ(s.xhat0, s.x0);
+  EXPECT_EQ(s.noise.Q, 1e-3 * Mat::Identity(2, 2));
+  EXPECT_EQ(s.x_ref.size(), 0);
+  // The text form reads back to the same text.
+  EXPECT_EQ(scenario_to_text(scenario_from_text(scenario_to_text(s))), scenario_to_text(s));
+}
+
+TEST(ScenarioSchema, StepsRoundHalfToEven) {
+  CV c = with(with(workbench(), "simulation", "dt", CV::real(0.5)), "simulation", "t_final", CV::real(1.25));
+  EXPECT_EQ(scenario_from_config(c).steps, 2);
+  c = with(c, "simulation", "t_final", CV::real(1.75));
+  EXPECT_EQ(scenario_from_config(c).steps, 4);
+}
+
+TEST(ScenarioSchema, WrongTypesNameTheKey) {
+  const CV wb = workbench();
+  EXPECT_EQ(error_of(with(wb, "simulation", "dt", CV::boolean(true))),
+            "simulation.dt: expected a number, got bool true");
+  EXPECT_EQ(error_of(with(wb, "estimator", "noisy_prediction", CV::string("false"))),
+            "estimator.noisy_prediction: expected true or false, got string 'false'");
+  EXPECT_EQ(error_of(with(wb, "network", "N", CV::integer(std::int64_t(1) << 31))),
+            "network.N: integer 2147483648 out of range");
+  EXPECT_EQ(error_of(with(wb, "network", "N", CV::real(1e300))).rfind("network.N:", 0), 0u);
+  EXPECT_EQ(error_of(with(wb, "network", "lambda", CV::string("1e3"))),
+            "network.lambda: expected a number, got string '1e3'");
+  EXPECT_EQ(error_of(with(wb, "network", "spike_mode", CV::string("dirac"))),
+            "network.spike_mode: 'dirac' is not one of impulse, paper-code");
+  EXPECT_EQ(error_of(with(wb, "network", "lamda", CV::real(1))).rfind("network.lamda: unknown key (known: N,", 0), 0u);
+  EXPECT_EQ(error_of(with(wb, "bogus", "x", CV::real(1))).rfind("bogus: unknown top-level key", 0), 0u);
+  CV missing = workbench();
+  missing.as_table().erase(missing.as_table().begin() + 2);  // simulation
+  EXPECT_EQ(error_of(missing), "simulation.dt: required but missing");
+}
+
+TEST(ScenarioSchema, ReferenceInterpolatesLinearly) {
+  CV ref = CV::table({{"times", nums({0.0, 1.0, 2.0})},
+                      {"values", CV::list({nums({0, 0}), nums({1, 10}), nums({1, 10})})}});
+  CV c = workbench();
+  c.set("reference", ref);
+  const Scenario s = scenario_from_config(c);
+  ASSERT_EQ(s.x_ref.cols(), 301);
+  EXPECT_DOUBLE_EQ(s.x_ref(1, 50), 5.0);
+  EXPECT_DOUBLE_EQ(s.x_ref(0, 300), 1.0);
+}
+
+TEST(ScenarioSchema, FlatBIsOneColumn) {
+  CV m = CV::table({{"kind", CV::string("custom")},
+                    {"A", CV::list({nums({0, 1}), nums({0, 0})})},
+                    {"B", nums({0, 1})},
+                    {"C", nums({1, 0})}});
+  CV c = workbench();
+  c.set("model", m);
+  const Scenario s = scenario_from_config(c);
+  EXPECT_EQ(s.model.B.rows(), 2);
+  EXPECT_EQ(s.model.B.cols(), 1);
+  EXPECT_EQ(s.model.C.rows(), 1);
+}
+
+TEST(ScenarioSchema, TableCoversEverySection) {
+  const auto sections = scenario_sections();
+  EXPECT_EQ(sections.size(), 8u);
+  for (const auto& f : scenario_fields()) {
+    EXPECT_FALSE(f.doc.empty()) << f.dotted();
+    if (f.type == FieldType::Enum) EXPECT_FALSE(f.choices.empty()) << f.dotted();
+  }
+}
