@@ -5,11 +5,11 @@ import inspect
 import pytest
 
 import snnctrl
-from snnctrl import api, cli, plots, presets, progress, results, runner, scenario, systems
+from snnctrl import api, cli, labels, plots, presets, progress, results, runner, scenario, systems
 
 
 def public_callables():
-    mods = [api, cli, plots, presets, progress, results, runner, scenario, systems]
+    mods = [api, cli, labels, plots, presets, progress, results, runner, scenario, systems]
     try:
         from snnctrl import reproduce  # noqa: F401
         from snnctrl.commands import reproduce as reproduce_command
