@@ -1,5 +1,6 @@
 // scenario_from_config: the rules that turn a value tree into a Scenario (types, matrix
 // shorthands, steps, reference trajectory). The field table is in scenario_schema.cpp.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>

@@ -105,16 +105,11 @@ class SimulationResult:
         -------
         dict
         """
-        out = {
-            "avg_abs_state": self.avg_abs_state.tolist(),
-            "avg_abs_est_error": self.avg_abs_est_error.tolist(),
-            "wall_s": self.wall_seconds,
-        }
+        out = {"avg_abs_state": self.avg_abs_state.tolist(), "avg_abs_est_error": self.avg_abs_est_error.tolist(),
+               "wall_s": self.wall_seconds}
         if self.is_spiking:
-            out["spike_fraction"] = self.spike_fraction
-            out["max_active_fraction"] = self.max_active_fraction
-            out["spike_count"] = self.spike_count
-            out["N"] = self.N
+            out.update(spike_fraction=self.spike_fraction, max_active_fraction=self.max_active_fraction,
+                       spike_count=self.spike_count, N=self.N)
         return out
 
     def __repr__(self):
