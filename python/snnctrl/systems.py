@@ -3,7 +3,7 @@
 import numpy as np
 
 from . import _core
-from ._matrices import as_matrix
+from .api import lqr as _lqr
 
 
 class LinearSystem:
@@ -14,9 +14,9 @@ class LinearSystem:
     A : array_like, shape (n, n)
         System matrix.
     B : array_like, shape (n, m)
-        Input matrix.
+        Input matrix; a flat list is one column (one row when n = 1).
     C : array_like, shape (p, n)
-        Measurement matrix.
+        Measurement matrix; a flat list is one row.
 
     Raises
     ------
@@ -25,16 +25,7 @@ class LinearSystem:
     """
 
     def __init__(self, A, B, C):
-        self.A = as_matrix(A, "A")
-        n = self.A.shape[0]
-        if self.A.shape != (n, n):
-            raise ValueError(f"A: must be square, got {self.A.shape}")
-        self.B = as_matrix(np.asarray(B, dtype=float).reshape(n, -1) if np.ndim(B) == 1 else B, "B")
-        self.C = as_matrix(np.atleast_2d(np.asarray(C, dtype=float)), "C")
-        if self.B.shape[0] != n:
-            raise ValueError(f"B: expected {n} rows, got {self.B.shape[0]}")
-        if self.C.shape[1] != n:
-            raise ValueError(f"C: expected {n} columns, got {self.C.shape[1]}")
+        self.A, self.B, self.C = (np.asarray(m) for m in _core.linear_model(A, B, C))
 
     @property
     def nx(self):
@@ -97,7 +88,7 @@ class LinearSystem:
         -------
         numpy.ndarray
         """
-        return np.asarray(_core.process_noise_covariance(self.A, as_matrix(Q, "Q", (self.nx, self.nx)), float(dt)))
+        return np.asarray(_core.process_noise_covariance(self.A, _core.square_matrix(Q, "Q", self.nx), float(dt)))
 
     def lqr(self, Q, R):
         """LQR gain, Riccati solution and closed-loop eigenvalues (see :func:`snnctrl.lqr`).
@@ -113,9 +104,7 @@ class LinearSystem:
         -------
         K, S, E : numpy.ndarray
         """
-        from .api import lqr
-
-        return lqr(self.A, self.B, Q, R)
+        return _lqr(self.A, self.B, Q, R)
 
     def __repr__(self):
         return f"LinearSystem(nx={self.nx}, nu={self.B.shape[1]}, nz={self.C.shape[0]})"
