@@ -2,7 +2,7 @@
 """Compare two output trees of `scripts/record_outputs.sh` (before/after a change).
 
 Every number must be identical (bit for bit) except run times, dates, the command
-line and the core hash; arrays in timeseries.npz must be equal element for element.
+line, the core hash and the cache keys derived from it; arrays in timeseries.npz must be equal element for element.
 Exit 0 when identical, 1 with the first differences listed otherwise.
 """
 
@@ -13,7 +13,9 @@ import sys
 
 import numpy as np
 
-IGNORED = {"wall_s", "wall_seconds", "sweep_s", "setup_s", "total_s", "date", "command", "core",
+# Run times and provenance; "key" is a run's cache key, which hashes the compiled core
+# (so it changes with every rebuild whatever the numbers do).
+IGNORED = {"key", "wall_s", "wall_seconds", "sweep_s", "setup_s", "total_s", "date", "command", "core",
            "timing", "figures_s", "source", "backend"}
 
 

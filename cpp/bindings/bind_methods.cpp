@@ -27,12 +27,13 @@ void bind_methods(py::module_& m) {
           "'kalman', 'msif' or 'sif'")
       .def_readonly("in_default_run", &MethodInfo::in_default_run, "compared by `snnctrl run` by default")
       .def_property_readonly("uses_delta", &MethodInfo::uses_delta, "estimator.delta applies")
-      .def_readonly("description", &MethodInfo::description)
+      .def_readonly("description", &MethodInfo::description, "one line")
       .def("__repr__", [](const MethodInfo& i) { return "<MethodInfo " + i.name + ">"; });
   m.def("method_registry", &method_registry, py::return_value_policy::reference,
         "Every method, in the order `snnctrl run` lists them.");
   m.def("method_info", &method_info, py::arg("name"), py::return_value_policy::reference,
         "The registry entry of one method; ValueError naming the known ones otherwise.");
   m.def("method_names", &method_names, "Names of every method, in registry order.");
-  m.def("is_spiking_method", &is_spiking_method, py::arg("method"));
+  m.def("is_spiking_method", &is_spiking_method, py::arg("method"),
+        "True for a method that runs a spike coding network (False for unknown names).");
 }

@@ -2,17 +2,16 @@
 
 #include <chrono>
 #include <cmath>
-#include <set>
+
+#include "snnctrl/loop_rules.hpp"
 
 namespace snnctrl {
 
 void check_divergence(const Scenario& s, const std::string& method, long k, const Vec& x, const Vec& xhat,
                       const Vec& u) {
-  const double limit = s.divergence_limit * std::max(1.0, s.x0.cwiseAbs().maxCoeff());
+  const double bound = divergence_bound(s);
   for (long i = 0; i < x.size(); ++i) {
-    if (!std::isfinite(x(i))) throw SimulationDiverged(method, k, static_cast<int>(i), "true state is not finite");
-    if (std::abs(x(i)) > limit)
-      throw SimulationDiverged(method, k, static_cast<int>(i), "|x| exceeds divergence_limit");
+    if (const char* why = state_divergence(x(i), bound)) throw SimulationDiverged(method, k, static_cast<int>(i), why);
     if (!std::isfinite(xhat(i))) throw SimulationDiverged(method, k, static_cast<int>(i), "estimate is not finite");
   }
   for (long i = 0; i < u.size(); ++i)
@@ -54,9 +53,8 @@ SimulationResult simulate(const Scenario& s, const std::string& method, std::uin
     r.P_diag.row(k) = ctrl->covariance_diagonal().transpose();
     if (net && k > 0) {
       const auto& sp = net->last_spikes();
-      std::set<int> distinct(sp.begin(), sp.end());
-      r.active_count(k) = static_cast<int>(distinct.size());
-      r.active_fraction(k) = static_cast<double>(distinct.size()) / r.N;
+      r.active_count(k) = distinct_neurons(sp);
+      r.active_fraction(k) = active_fraction(r.active_count(k), r.N);
       r.silenced_count(k) = r.N - net->n_active();
       for (int i : sp) {
         r.spike_steps.push_back(k);

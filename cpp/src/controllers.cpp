@@ -191,8 +191,8 @@ class SpikingController final : public Controller {
     for (int i = N - 1; i > 0; --i) std::swap(order[i], order[rng.next_u64() % (i + 1)]);  // Fisher-Yates
     for (const auto& event : s.network.silencing) {
       std::vector<int> who = event.neurons;
-      if (who.empty()) who.assign(order.begin(), order.begin() + std::lround(event.fraction * N));
-      schedule_.push_back({std::lround(event.t / s.dt), who});
+      if (who.empty()) who.assign(order.begin(), order.begin() + s.silenced_count(event));
+      schedule_.push_back({s.step_of(event.t), who});
     }
   }
 

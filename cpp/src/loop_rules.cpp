@@ -14,9 +14,10 @@ const char* state_divergence(double xi, double bound) {
   return nullptr;
 }
 
-double active_fraction(const std::vector<int>& fired, int n_neurons) {
-  const std::set<int> distinct(fired.begin(), fired.end());
-  return static_cast<double>(distinct.size()) / n_neurons;
+int distinct_neurons(const std::vector<int>& fired) {
+  return static_cast<int>(std::set<int>(fired.begin(), fired.end()).size());
 }
+
+double active_fraction(int distinct, int n_neurons) { return static_cast<double>(distinct) / n_neurons; }
 
 }  // namespace snnctrl

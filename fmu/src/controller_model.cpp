@@ -57,7 +57,7 @@ class ControllerModel final : public ScenarioModel {
       if (net) fired.insert(fired.end(), net->last_spikes().begin(), net->last_spikes().end());
     }
     v_.spikes = static_cast<int>(fired.size());
-    v_.active_fraction = net ? active_fraction(fired, net->size()) : 0.0;
+    v_.active_fraction = net ? active_fraction(distinct_neurons(fired), net->size()) : 0.0;
     outputs_after_step();
   }
 

@@ -45,13 +45,7 @@ def lqr(A, B, Q, R):
 
 
 def methods():
-    """Names of the closed-loop methods, in the core registry's order.
-
-    Returns
-    -------
-    list of str
-        ``lqg``, ``lqr-msif``, ``snn-lqr-msif``, ``snn-msif+lqr`` and ``lqr-sif``.
-    """
+    """Names (list of str) of the closed-loop methods, in the core registry's order."""
     return list(_core.method_names())
 
 

@@ -70,35 +70,6 @@ def run_methods(scenario, methods, seed=0, show_progress=True):
     return results
 
 
-def summary_dict(scenario, seed, results):
-    """The ``summary.json`` content.
-
-    Parameters
-    ----------
-    scenario : Scenario
-        The scenario run.
-    seed : int
-        Its seed.
-    results : dict
-        Method name to result.
-
-    Returns
-    -------
-    dict
-    """
-    first = next(iter(results.values()))
-    return {
-        "scenario": scenario.name,
-        "source": scenario.source,
-        "seed": int(seed),
-        "dt": scenario.dt,
-        "steps": scenario.steps,
-        "t_avg": scenario.t_avg,
-        "lqr_gain": np.asarray(first.lqr_gain).tolist(),
-        "methods": {m: r.summary() for m, r in results.items()},
-    }
-
-
 def format_table(scenario, results, state_names=None):
     """A text table of averaged ``|x_i|`` after ``t_avg`` per state and method (Table 3).
 
@@ -156,7 +127,11 @@ def save_outputs(out_dir, scenario, seed, results, figures=True):
     out.mkdir(parents=True, exist_ok=True)
     written = []
     summary = out / "summary.json"
-    summary.write_text(json.dumps(summary_dict(scenario, seed, results), indent=2))
+    first = next(iter(results.values()))
+    summary.write_text(json.dumps({
+        "scenario": scenario.name, "source": scenario.source, "seed": int(seed), "dt": scenario.dt,
+        "steps": scenario.steps, "t_avg": scenario.t_avg, "lqr_gain": np.asarray(first.lqr_gain).tolist(),
+        "methods": {m: r.summary() for m, r in results.items()}}, indent=2))
     written.append(summary)
     keys = ("t", "x", "x_hat", "u", "z", "P_diag", "spike_steps", "spike_neurons", "active_fraction")
     arrays = {f"{m}/{key}": getattr(r, key) for m, r in results.items() for key in keys}

@@ -33,30 +33,15 @@ class LinearSystem:
         return self.A.shape[0]
 
     def is_controllable(self):
-        """Rank test of the controllability matrix.
-
-        Returns
-        -------
-        bool
-        """
+        """Rank test of the controllability matrix (a bool)."""
         return bool(_core.is_controllable(self.A, self.B))
 
     def is_observable(self):
-        """Rank test of the observability matrix.
-
-        Returns
-        -------
-        bool
-        """
+        """Rank test of the observability matrix (a bool)."""
         return bool(_core.is_observable(self.A, self.C))
 
     def is_stabilizable(self):
-        """PBH test: every uncontrollable mode is strictly stable.
-
-        Returns
-        -------
-        bool
-        """
+        """PBH test: every uncontrollable mode is strictly stable (a bool)."""
         return bool(_core.is_stabilizable(self.A, self.B))
 
     def zoh(self, dt):

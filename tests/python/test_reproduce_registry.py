@@ -10,11 +10,10 @@ import pytest
 
 import snnctrl
 from snnctrl.reproduce import build_experiments, experiments, outputs, report
-from snnctrl.reproduce.core_rules import core_round, silenced_count, step_of
 from snnctrl.reproduce.doc import Doc
 from snnctrl.reproduce.section import Section
 from snnctrl.reproduce.sweep import is_spiking
-from snnctrl.reproduce.worker import json_clean
+from snnctrl.reproduce.worker import json_clean, phase_rates
 
 PACKAGE = pathlib.Path(snnctrl.reproduce.__file__).parent
 SEEDS = [0, 1, 2]
@@ -115,11 +114,13 @@ def test_every_experiment_renders_from_its_summary(sweep, tmp_path):
     assert len(sec.figures) >= 8 and all(p.exists() for p in sec.figures)
 
 
-def test_core_rules_round_halves_away_from_zero():
-    assert [core_round(x) for x in (0.5, 1.5, 2.5, -2.5, 2.4999, 0.49999999999999994)] == [1, 2, 3, -3, 2, 0]
-    assert silenced_count(0.5, 5) == 3 and silenced_count(0.3, 350) == 105  # Python's round(2.5) is 2
-    sc = snnctrl.load_scenario("workbench")
-    assert step_of(sc, 3.0) == round(3.0 / sc.dt) and step_of(sc, 2.5 * sc.dt) == 3
+def test_phase_counts_come_from_the_core_record():
+    # 0.125 of 500 neurons is 62.5: the core rounds it away from zero (63), Python's round to 62.
+    sc = snnctrl.load_scenario("workbench").with_overrides(
+        {"network.N": 500, "simulation.t_final": 1.0, "faults.silencing": [{"t": 0.5, "fraction": 0.125}]})
+    r = snnctrl.simulate(sc, "snn-lqr-msif", seed=0)
+    phases = phase_rates(r, sc, [0.0, 0.5, 1.0], [0.0, 0.125])
+    assert [p["n_active"] for p in phases] == [500, 437] and sc.silenced_counts() == [63]
 
 
 def test_importing_the_package_does_not_import_matplotlib():

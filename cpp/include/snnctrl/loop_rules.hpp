@@ -15,8 +15,9 @@ double divergence_bound(const Scenario& s);
 // does not ("true state is not finite", "|x| exceeds divergence_limit").
 const char* state_divergence(double xi, double bound);
 
-// Share of the `n_neurons` neurons that fired at least once among `fired` (neuron
-// indices, repeats allowed): distinct / n_neurons.
-double active_fraction(const std::vector<int>& fired, int n_neurons);
+// Number of distinct neurons among `fired` (neuron indices, repeats allowed).
+int distinct_neurons(const std::vector<int>& fired);
+// Share of the `n_neurons` neurons that fired at least once: distinct / n_neurons.
+double active_fraction(int distinct, int n_neurons);
 
 }  // namespace snnctrl

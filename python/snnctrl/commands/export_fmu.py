@@ -3,6 +3,7 @@
 import pathlib
 import sys
 
+from . import add_scenario_argument
 from ..fmu_export import FMU_METHODS, export_fmu
 from ..presets import load_scenario
 
@@ -21,8 +22,7 @@ def register(sub):
                     "x_ref, outputs u and x_hat), or with --plant the true plant (input u, outputs z and x) with "
                     "its process and sensor noise and faults. Stepped together (plant first, then controller) "
                     "they reproduce 'snnctrl run' for the same seed. See docs/fmu.md.")
-    p.add_argument("scenario", metavar="SCENARIO_OR_TOML",
-                   help="a preset name (see 'snnctrl scenarios') or a path to a scenario TOML file")
+    add_scenario_argument(p)
     p.add_argument("-o", "--output", metavar="FILE.fmu",
                    help="output file (default: <scenario>-<method>.fmu or <scenario>-plant.fmu)")
     p.add_argument("--method", default="snn-lqr-msif", choices=FMU_METHODS,

@@ -2,6 +2,8 @@
 
 import sys
 
+from . import add_scenario_argument
+from ..api import methods
 from ..presets import load_scenario
 from ..runner import DEFAULT_METHODS, format_table, parse_methods, run_methods, save_outputs
 
@@ -19,10 +21,10 @@ def register(sub):
         description="Simulate each method on the same scenario and seed (paired noise), print the averaged "
                     "|state| after the scenario's averaging time (the paper's Table 3), and write "
                     "summary.json, timeseries.npz and PNG figures to --out.")
-    p.add_argument("scenario", metavar="SCENARIO_OR_TOML",
-                   help="a preset name (see 'snnctrl scenarios') or a path to a scenario TOML file")
+    add_scenario_argument(p)
     p.add_argument("--methods", metavar="M1,M2",
-                   help=f"comma-separated methods (default: {','.join(DEFAULT_METHODS)}; also lqr-sif)")
+                   help=f"comma-separated methods (default: {','.join(DEFAULT_METHODS)}; also "
+                        f"{','.join(m for m in methods() if m not in DEFAULT_METHODS)})")
     p.add_argument("--seed", type=int, default=0, help="seed of every random stream (default 0)")
     p.add_argument("--out", metavar="DIR", default="out", help="output folder (default ./out)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")

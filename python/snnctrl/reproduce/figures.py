@@ -14,7 +14,6 @@ import pathlib
 
 import numpy as np
 
-from .core_rules import step_of
 
 #: Colour of each preset family (methods take theirs from :func:`snnctrl.styles.method_style`).
 FAMILY_COLORS = {"corrected": "tab:blue", "paper-code": "tab:red", "scaled": "tab:green"}
@@ -137,10 +136,10 @@ def spikes_figure(scenario, result, title, marks=None, zoom=None):
     ax2.set_xlabel("time step")
     for t in marks:
         for ax in (ax1, ax2):
-            ax.axvline(step_of(scenario, t), color="tab:red", lw=0.8, alpha=0.6)
+            ax.axvline(scenario.step_of(t), color="tab:red", lw=0.8, alpha=0.6)
     ax2.grid(True, alpha=0.3)
     for j, t in enumerate(marks if nz else []):
-        kk = step_of(scenario, t)
+        kk = scenario.step_of(t)
         lo, hi = kk - zoom, kk + 2 * zoom
         a = fig.add_subplot(gs[2, j])
         b = fig.add_subplot(gs[3, j], sharex=a)

@@ -6,7 +6,7 @@ Each comes as a pair: ``*_summary`` (rows -> summary dict, for results.json) and
 """
 
 from ..presets import load_scenario
-from ..runner import state_labels
+from ..labels import state_labels
 from ..styles import method_label
 from . import figures
 from .paper import claims, paper

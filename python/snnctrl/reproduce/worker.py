@@ -13,7 +13,8 @@ the metrics (a few numbers per state, never time series). A run that diverges is
 result (``status = "diverged"``), not an error, so a sweep counts it as failed and
 goes on. :func:`simulate_spec` runs the same spec with its time series: the report's
 representative runs are the experiments' own specs. Times become steps and silenced
-shares become neuron counts by the core's rules (:mod:`.core_rules`).
+shares become neuron counts by the core's rules (``Scenario.step_of``, the recorded
+``SimulationResult.silenced_count``).
 """
 
 import functools
@@ -26,7 +27,6 @@ import time
 
 import numpy as np
 
-from .core_rules import silenced_count, step_of
 
 #: Bump when the metrics a run returns change meaning; it is part of every cache key.
 METRICS_VERSION = 1
@@ -202,7 +202,7 @@ def active_windows(result, sc, windows):
     list of float
     """
     af = result.active_fraction
-    return [_mean_between(af, max(1, step_of(sc, t0)), min(af.size, step_of(sc, t1))) for t0, t1 in windows]
+    return [_mean_between(af, max(1, sc.step_of(t0)), min(af.size, sc.step_of(t1))) for t0, t1 in windows]
 
 
 def _mean_between(series, k0, k1):
@@ -255,7 +255,7 @@ def outlier_response(result, sc, times, before=20):
     list of dict
         One entry per outlier.
     """
-    ks = [step_of(sc, t) for t in times]
+    ks = [sc.step_of(t) for t in times]
     C = sc.C
     err = np.linalg.norm((result.x - result.x_hat) @ C.T, axis=1)
     af = result.active_fraction if result.is_spiking else None
@@ -300,8 +300,9 @@ def phase_rates(result, sc, bounds, fractions):
     steps = result.spike_steps
     out = []
     for i in range(len(bounds) - 1):
-        k0, k1 = step_of(sc, bounds[i]), min(result.steps, step_of(sc, bounds[i + 1]))
-        n_active = N - silenced_count(fractions[i], N) if N else 0
+        k0, k1 = sc.step_of(bounds[i]), min(result.steps, sc.step_of(bounds[i + 1]))
+        # The core's own record of the phase: silenced neurons at its first step.
+        n_active = N - int(result.silenced_count[min(k0 + 1, result.steps)]) if N else 0
         sel = (steps > k0) & (steps <= k1)
         duration = (k1 - k0) * sc.dt
         spiking = np.unique(result.spike_neurons[sel]).size

@@ -5,7 +5,6 @@ phase, against the same seeds intact."""
 import numpy as np
 
 from ...styles import method_label, method_style
-from ..core_rules import silenced_count
 from ..rows import avg_state
 from ..stats import fmt_mean_std, summarize
 from ..sweep import make_entry, preset_value, settings, spiking_methods
@@ -193,14 +192,12 @@ def silencing_timeseries_figure(scenario, silenced, intact, times, fractions, ti
     N = silenced.N
     fig, (a, b) = plt.subplots(2, 1, figsize=(9, 5.2), sharex=True)
     floors = []
-    for r, lab, col, frac in ((intact, "intact", "0.5", [0.0] * len(times)), (silenced, "silenced", "k", fractions)):
+    for r, lab, col in ((intact, "intact", "0.5"), (silenced, "silenced", "k")):
         ts = r.spike_steps * scenario.dt
         counts, _ = np.histogram(ts, edges)
         mid = 0.5 * (edges[1:] + edges[:-1])
-        off = np.zeros_like(mid)
-        for t, f in zip(times, frac):
-            off[mid >= t] = f
-        n_act = N - np.array([silenced_count(f, N) for f in off])
+        # The core's record of the silenced neurons at each bin's middle step.
+        n_act = N - r.silenced_count[np.minimum(np.searchsorted(r.t, mid), r.steps)]
         a.step(mid, counts / (n_act * bin_s), where="mid", color=col, label=lab)
         err = np.linalg.norm(r.x - r.x_hat, axis=1)
         b.plot(r.t[1:], err[1:], color=col, lw=0.8, label=lab)
