@@ -1,9 +1,7 @@
 """The per-run cache: one JSON file per finished run, keyed by what the run depends on.
 
-``key`` hashes the run spec together with the text of its preset, the metrics version
-and a fingerprint of the compiled core, so a rerun with the same ``--out`` reuses every
-run whose inputs are unchanged and recomputes the others. Files are written atomically
-(temporary file, then rename), so an interrupt keeps every finished run.
+A rerun with the same ``--out`` reuses every run whose inputs are unchanged. Files are
+written atomically (temporary file, then rename), so an interrupt keeps every finished run.
 """
 
 import hashlib
@@ -24,18 +22,12 @@ def _preset_text(preset):
 
 
 def key_context():
-    """What a cache key depends on besides the run spec.
-
-    Returns
-    -------
-    dict
-        ``metrics`` version and ``core`` fingerprint.
-    """
+    """What a cache key depends on besides the run spec: ``metrics`` version and ``core`` fingerprint."""
     return {"metrics": METRICS_VERSION, "core": core_fingerprint()}
 
 
 def spec_key(spec, context=None, _texts=None):
-    """Cache key of a run spec: hash of the spec, its preset's text and the context.
+    """Cache key of a run spec (20 hex digits): hash of the spec, its preset's text and the context.
 
     Parameters
     ----------
@@ -43,12 +35,7 @@ def spec_key(spec, context=None, _texts=None):
     context : dict, optional
         :func:`key_context` (computed when None).
     _texts : dict, optional
-        Cache of preset texts by preset name (speed-up for many specs).
-
-    Returns
-    -------
-    str
-        20 hex digits.
+        Preset text hashes by preset name, reused across calls.
     """
     context = key_context() if context is None else context
     preset = spec["preset"]
@@ -73,17 +60,7 @@ class RunCache:
         self.dir = pathlib.Path(directory)
         self.dir.mkdir(parents=True, exist_ok=True)
 
-    def path(self, key):
-        """File of a key.
-
-        Parameters
-        ----------
-        key : str
-
-        Returns
-        -------
-        pathlib.Path
-        """
+    def _path(self, key):
         return self.dir / f"{key}.json"
 
     def get(self, key):
@@ -92,12 +69,8 @@ class RunCache:
         Parameters
         ----------
         key : str
-
-        Returns
-        -------
-        dict or None
         """
-        p = self.path(key)
+        p = self._path(key)
         try:
             return json.loads(p.read_text())["result"]
         except (OSError, ValueError, KeyError, TypeError):
@@ -109,11 +82,9 @@ class RunCache:
         Parameters
         ----------
         key : str
-        spec : dict
-        result : dict
-            Its result.
+        spec, result : dict
         """
-        p = self.path(key)
+        p = self._path(key)
         tmp = p.with_name(f".{p.name}.{os.getpid()}.tmp")
         tmp.write_text(json.dumps({"key": key, "spec": spec, "result": result}))
         os.replace(tmp, p)

@@ -13,11 +13,6 @@ def core_round(x):
     Parameters
     ----------
     x : float
-        The value.
-
-    Returns
-    -------
-    int
     """
     a = abs(float(x))
     n = math.floor(a)
@@ -28,36 +23,23 @@ def core_round(x):
 
 # TODO(core): replace by the core's Scenario.step_of(t).
 def step_of(scenario, t):
-    """The step of time ``t``, as the core converts outlier and silencing times.
+    """The step of time ``t`` (s), ``lround(t / dt)``, as the core converts outlier and silencing times.
 
     Parameters
     ----------
     scenario : Scenario
     t : float
-        Time in seconds.
-
-    Returns
-    -------
-    int
-        ``lround(t / dt)``.
     """
     return core_round(float(t) / scenario.dt)
 
 
 # TODO(core): replace by the core's silenced count per silencing event.
 def silenced_count(fraction, N):
-    """Neurons the core switches off for a silenced share of ``N``.
+    """Neurons the core switches off for a silenced share of ``N``: ``lround(fraction * N)``.
 
     Parameters
     ----------
     fraction : float
-        Share of the network silenced.
     N : int
-        Network size.
-
-    Returns
-    -------
-    int
-        ``lround(fraction * N)``.
     """
     return core_round(float(fraction) * N)

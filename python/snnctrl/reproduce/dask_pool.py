@@ -7,7 +7,7 @@ The scheduler reschedules the task of a worker that dies; a task that ends in
 import collections
 import concurrent.futures as cf
 
-from .retries import errored, retry
+from .retries import retry, settle
 from .worker import run_spec
 
 
@@ -29,14 +29,10 @@ def run_dask(todo, record, address, max_attempts):
 
     Parameters
     ----------
-    todo : list of (str, dict)
-        Cache keys and run specs.
-    record : callable
-        ``record(key, spec, result)``.
+    todo, record, max_attempts
+        As for :func:`~snnctrl.reproduce.local_pool.run_local`.
     address : str or distributed.Client
         Scheduler address or a connected client.
-    max_attempts : int
-        Tries of a run whose worker is lost.
     """
     from distributed import as_completed
 
@@ -60,17 +56,11 @@ def run_dask(todo, record, address, max_attempts):
     try:
         for fut in ac:
             key, spec = meta.pop(fut.key)
-            try:
-                res = fut.result()
-            except (KilledWorker, cf.CancelledError, OSError) as exc:
+            lost = settle(fut.result, key, spec, record, (KilledWorker, cf.CancelledError, OSError))
+            if lost:
                 retry(attempts, key, spec, max_attempts, record, lambda k, s: ac.add(submit(k, s)),
-                       f"lost on the cluster {{n}} times ({type(exc).__name__})")
-                fut.release()
-                continue
-            except Exception as exc:  # noqa: BLE001
-                res = errored(exc)
+                      f"lost on the cluster {{n}} times ({type(lost).__name__})")
             fut.release()
-            record(key, spec, res)
         interrupted = False
     finally:
         if interrupted:

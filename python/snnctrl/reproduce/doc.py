@@ -13,6 +13,7 @@ class Doc:
     Parameters
     ----------
     out_dir : pathlib.Path
+        Folder the Markdown's figure links are relative to.
     """
 
     def __init__(self, out_dir):
@@ -20,34 +21,30 @@ class Doc:
         self.blocks = []
 
     def h(self, level, text):
-        """Add a heading.
+        """Add a heading of level 1 to 4.
 
         Parameters
         ----------
         level : int
-            1 to 4.
         text : str
-            Heading text.
         """
         self.blocks.append(("h", level, text))
 
     def p(self, text):
-        """Add a paragraph (``**bold**`` and backticks allowed).
+        """Add a paragraph (``**bold**``, backticks and links allowed).
 
         Parameters
         ----------
         text : str
-            Paragraph text.
         """
         self.blocks.append(("p", text))
 
     def ul(self, items):
-        """Add a bullet list.
+        """Add a bullet list (nothing when empty).
 
         Parameters
         ----------
         items : list of str
-            Items.
         """
         if items:
             self.blocks.append(("ul", list(items)))
@@ -58,7 +55,6 @@ class Doc:
         Parameters
         ----------
         header : list of str
-            Column titles.
         rows : list of list
         """
         self.blocks.append(("table", [str(h) for h in header], [[str(c) for c in r] for r in rows]))
@@ -70,18 +66,12 @@ class Doc:
         ----------
         path : pathlib.Path
         caption : str
-            Caption.
         """
         self.blocks.append(("img", pathlib.Path(path), caption))
 
     # ---------------------------------------------------------------- render
     def markdown(self):
-        """Render as Markdown.
-
-        Returns
-        -------
-        str
-        """
+        """Render as Markdown (figures as relative links)."""
         out = []
         for b in self.blocks:
             kind = b[0]
@@ -115,10 +105,6 @@ class Doc:
         Parameters
         ----------
         title : str
-
-        Returns
-        -------
-        str
         """
         parts = [
             "<!DOCTYPE html><html><head><meta charset='utf-8'>",

@@ -19,10 +19,8 @@ class Interrupted(KeyboardInterrupt):
 
     Parameters
     ----------
-    done : int
-        Runs finished (computed or cached) when it stopped.
-    total : int
-        Runs of the sweep.
+    done, total : int
+        Runs finished (computed or cached) when it stopped, and runs of the sweep.
     """
 
     def __init__(self, done, total):
@@ -37,25 +35,19 @@ class SweepOutcome:
     Parameters
     ----------
     results : dict
+        Cache key to result.
     keys : list of str
-    computed : int
-        Runs computed in this call.
-    cached : int
-        Runs reused from the cache.
+        Key of each input spec.
+    computed, cached : int
+        Runs computed in this call and reused from the cache.
     wall_s : float
-        Wall time of the call.
     backend : str
         ``"local:<K>"`` or ``"dask:<address>"``.
     """
 
     def __init__(self, results, keys, computed, cached, wall_s, backend):
-        self.results = results
-        self.keys = keys
-        self.computed = computed
-        self.cached = cached
-        self.wall_s = wall_s
-        self.backend = backend
-        self.core_mismatch = 0
+        self.results, self.keys, self.computed, self.cached = results, keys, computed, cached
+        self.wall_s, self.backend, self.core_mismatch = wall_s, backend, 0
 
     def result_of(self, index):
         """Result of the ``index``-th input spec.
@@ -63,11 +55,6 @@ class SweepOutcome:
         Parameters
         ----------
         index : int
-            Position in the input list.
-
-        Returns
-        -------
-        dict
         """
         return self.results[self.keys[index]]
 
@@ -86,15 +73,13 @@ def execute(specs, out_dir, workers=None, dask_address=None, progress=None, on_r
         Run specs (duplicates are run once).
     out_dir : str or pathlib.Path
     workers : int, optional
-        Local pool size (default: the number of cores). 1 still uses one worker process.
+        Local pool size (default: the number of cores); 1 still uses one worker process.
     dask_address : str or distributed.Client, optional
-        Scheduler address (``tcp://host:8786``) or a connected client; then the runs go
-        to that cluster instead of the local pool.
+        Scheduler address (``tcp://host:8786``) or a connected client, instead of the local pool.
     progress : callable, optional
         ``progress(done, total)`` after every finished run (and once at the start).
     on_result : callable, optional
-        ``on_result(key, spec, result)`` after each newly computed run is stored (the
-        tests use it to interrupt a sweep).
+        ``on_result(key, spec, result)`` after each newly computed run is stored.
     max_attempts : int, optional
         How often a run is tried when its worker dies.
 
@@ -112,18 +97,10 @@ def execute(specs, out_dir, workers=None, dask_address=None, progress=None, on_r
     context = key_context()
     texts = {}
     keys = [spec_key(s, context, texts) for s in specs]
-    results, todo, seen = {}, [], set()
-    for key, spec in zip(keys, specs):
-        if key in seen:
-            continue
-        seen.add(key)
-        hit = cache.get(key)
-        if hit is not None:
-            results[key] = hit
-        else:
-            todo.append((key, spec))
-    total = len(seen)
-    cached = len(results)
+    unique = dict(zip(keys, specs))  # a key hashes its spec: specs of one key are equal
+    results = {k: hit for k in unique if (hit := cache.get(k)) is not None}
+    todo = [(k, s) for k, s in unique.items() if k not in results]
+    total, cached = len(unique), len(results)
     if progress:
         progress(cached, total)
 
@@ -143,16 +120,13 @@ def execute(specs, out_dir, workers=None, dask_address=None, progress=None, on_r
     workers = int(workers or os.cpu_count() or 1)
     if workers < 1:
         raise ValueError(f"--workers: must be >= 1, got {workers}")
-    if dask_address is None:
-        backend = f"local:{workers}"
-    else:
-        backend = f"dask:{dask_address if isinstance(dask_address, str) else 'client'}"
+    local = dask_address is None
+    backend = f"local:{workers}" if local else f"dask:{dask_address if isinstance(dask_address, str) else 'client'}"
     try:
-        if todo:
-            if dask_address is None:
-                run_local(todo, record, workers, max_attempts)
-            else:
-                run_dask(todo, record, dask_address, max_attempts)
+        if todo and local:
+            run_local(todo, record, workers, max_attempts)
+        elif todo:
+            run_dask(todo, record, dask_address, max_attempts)
     except KeyboardInterrupt:
         raise Interrupted(len(results), total) from None
     outcome = SweepOutcome(results, keys, len(results) - cached, cached, time.perf_counter() - t0, backend)

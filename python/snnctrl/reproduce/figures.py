@@ -1,13 +1,8 @@
-"""Figures of the reproduction report.
+"""The figures several experiments draw (one experiment's own live in its module).
 
-The figures several experiments draw: controlled states, estimation errors and spike
-rasters of one representative run, and the distribution of averaged errors over seeds;
-a figure of one experiment only lives in that experiment's module. Every function returns a
-matplotlib Figure; :func:`save` writes and closes it.
-
-matplotlib is imported inside the functions, so importing this module (or the
-package) neither imports it nor chooses a backend: that is the caller's business
-(``snnctrl reproduce`` selects Agg).
+Every ``*_figure`` function returns a matplotlib Figure; :func:`save` writes and closes
+it. matplotlib is imported inside the functions, so importing this module neither
+imports it nor chooses a backend (``snnctrl reproduce`` selects Agg).
 """
 
 import pathlib
@@ -28,28 +23,19 @@ def family_color(family, i=0):
     Parameters
     ----------
     family : str
-        Family name.
     i : int, optional
         Its position, for the fallback colour.
-
-    Returns
-    -------
-    str
     """
     return FAMILY_COLORS.get(family, f"C{i + 3}")
 
 
 def save(fig, path):
-    """Write a figure as PNG and close it.
+    """Write a figure as PNG and close it; returns the path.
 
     Parameters
     ----------
     fig : matplotlib.figure.Figure
     path : str or pathlib.Path
-
-    Returns
-    -------
-    pathlib.Path
     """
     path = pathlib.Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -60,7 +46,11 @@ def save(fig, path):
     return path
 
 
-def _titled(fig, title):
+def _titled(plot, scenario, results, title):
+    """``snnctrl.plots.<plot>`` of one run per method, with a title."""
+    from .. import plots
+
+    fig = getattr(plots, plot)(scenario, results)
     fig.suptitle(title)
     return fig
 
@@ -72,15 +62,10 @@ def states_figure(scenario, results, title):
     ----------
     scenario : Scenario
     results : dict
+        Method to SimulationResult.
     title : str
-
-    Returns
-    -------
-    matplotlib.figure.Figure
     """
-    from .. import plots
-
-    return _titled(plots.plot_states(scenario, results), title)
+    return _titled("plot_states", scenario, results, title)
 
 
 def errors_figure(scenario, results, title):
@@ -90,15 +75,10 @@ def errors_figure(scenario, results, title):
     ----------
     scenario : Scenario
     results : dict
+        Method to SimulationResult.
     title : str
-
-    Returns
-    -------
-    matplotlib.figure.Figure
     """
-    from .. import plots
-
-    return _titled(plots.plot_estimation_errors(scenario, results), title)
+    return _titled("plot_estimation_errors", scenario, results, title)
 
 
 def spikes_figure(scenario, result, title, marks=None, zoom=None):
@@ -114,10 +94,6 @@ def spikes_figure(scenario, result, title, marks=None, zoom=None):
         Times (s) to mark (outliers, silencing events).
     zoom : int, optional
         With marks: also show a zoom of ``-zoom .. +2 zoom`` steps around each mark.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
     """
     import matplotlib.pyplot as plt
 
@@ -133,8 +109,7 @@ def spikes_figure(scenario, result, title, marks=None, zoom=None):
     ax1.set_title(f"{title}: {100 * result.spike_fraction:.2f} % of possible spikes, "
                   f"peak {100 * result.max_active_fraction:.0f} % active")
     ax2.plot(k, 100 * result.active_fraction, "k", lw=0.6)
-    ax2.set_ylabel("active (%)")
-    ax2.set_xlabel("time step")
+    ax2.set(ylabel="active (%)", xlabel="time step")
     for t in marks:
         for ax in (ax1, ax2):
             ax.axvline(step_of(scenario, t), color="tab:red", lw=0.8, alpha=0.6)
@@ -172,10 +147,6 @@ def distribution_figure(state_labels, groups, paper, title):
     paper : dict
         Method to the paper's values per state (may lack methods).
     title : str
-
-    Returns
-    -------
-    matplotlib.figure.Figure
     """
     import matplotlib.pyplot as plt
 

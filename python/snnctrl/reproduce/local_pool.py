@@ -8,10 +8,11 @@ times each.
 
 import collections
 import concurrent.futures as cf
+import functools
 import multiprocessing
 import signal
 
-from .retries import errored, retry
+from .retries import retry, settle
 from .worker import run_spec
 
 
@@ -19,23 +20,21 @@ def _init_worker():
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's business
 
 
+def _each(procs, act):
+    for p in procs:
+        try:
+            act(p)
+        except Exception:  # noqa: BLE001 - already gone
+            pass
+
+
 def _stop_pool(pool, kill):
     if pool is None:
         return
     procs = list((getattr(pool, "_processes", None) or {}).values()) if kill else []
-    if kill:
-        for p in procs:
-            try:
-                p.terminate()
-            except Exception:  # noqa: BLE001 - already gone
-                pass
+    _each(procs, lambda p: p.terminate())
     pool.shutdown(wait=not kill, cancel_futures=True)
-    if kill:
-        for p in procs:
-            try:
-                p.join(timeout=2)
-            except Exception:  # noqa: BLE001
-                pass
+    _each(procs, lambda p: p.join(timeout=2))
 
 
 def run_local(todo, record, workers, max_attempts):
@@ -48,7 +47,6 @@ def run_local(todo, record, workers, max_attempts):
     record : callable
         ``record(key, spec, result)``.
     workers : int
-        Worker processes.
     max_attempts : int
         Tries of a run whose worker is lost.
     """
@@ -75,29 +73,18 @@ def run_local(todo, record, workers, max_attempts):
                 done, _ = cf.wait(list(inflight), timeout=1.0, return_when=cf.FIRST_COMPLETED)
                 for fut in done:
                     key, spec = inflight.pop(fut)
-                    try:
-                        res = fut.result()
-                    except cf.process.BrokenProcessPool:
+                    if settle(fut.result, key, spec, record, cf.process.BrokenProcessPool):
                         broken = True
                         inflight[fut] = (key, spec)  # handled below with the others
-                        continue
-                    except Exception as exc:  # noqa: BLE001 - a bug in one run must not stop the sweep
-                        res = errored(exc)
-                    record(key, spec, res)
             if broken:
                 # A worker died: every in-flight run of this pool ends; keep the results
                 # that made it, retry the others in a fresh pool.
                 cf.wait(list(inflight), timeout=30)
                 for fut, (key, spec) in list(inflight.items()):
-                    try:
-                        res = fut.result(timeout=0)
-                    except (cf.process.BrokenProcessPool, cf.CancelledError, cf.TimeoutError):
+                    if settle(functools.partial(fut.result, timeout=0), key, spec, record,
+                              (cf.process.BrokenProcessPool, cf.CancelledError, cf.TimeoutError)):
                         retry(attempts, key, spec, max_attempts, record, lambda k, s: queue.appendleft((k, s)),
-                               "worker process died {n} times")
-                        continue
-                    except Exception as exc:  # noqa: BLE001
-                        res = errored(exc)
-                    record(key, spec, res)
+                              "worker process died {n} times")
                 inflight.clear()
                 _stop_pool(pool, kill=True)
                 pool = None

@@ -6,7 +6,7 @@ import pathlib
 
 from .. import __version__
 from ..presets import preset_names
-from .paper import paper
+from .tables import paper
 from .worker import core_fingerprint, json_clean
 
 
@@ -24,18 +24,16 @@ def _flat(prefix, v, out):
 
 
 def write_csvs(out_dir, experiments, results, keys):
-    """One CSV per experiment, one row per run (labels, status, metrics, extras flattened).
+    """One CSV per experiment, one row per run (labels, status, metrics, extras flattened); returns the paths.
 
     Parameters
     ----------
     out_dir : pathlib.Path
     experiments : list of Experiment
     results : dict
+        Cache key to result.
     keys : dict
-
-    Returns
-    -------
-    list of pathlib.Path
+        Experiment name to the key of each entry.
     """
     written = []
     for e in experiments:
@@ -47,16 +45,11 @@ def write_csvs(out_dir, experiments, results, keys):
                    "method": lab["method"], "seed": lab["seed"], "variant": lab["variant"],
                    "overrides": json.dumps(en.spec.get("overrides") or {}, sort_keys=True),
                    "status": r.get("status"), "key": key}
-            for k, v in lab["params"].items():
-                row[f"param.{k}"] = v
+            row.update({f"param.{k}": v for k, v in lab["params"].items()})
             for name in ("avg_abs_state", "avg_abs_est_error"):
-                for i, v in enumerate(r.get(name) or []):
-                    row[f"{name}.{i}"] = v
-            for name in ("spike_fraction", "max_active_fraction", "N", "wall_s", "message"):
-                row[name] = r.get(name)
-            flat = {}
-            _flat("extras.", r.get("extras") or {}, flat)
-            row.update(flat)
+                row.update({f"{name}.{i}": v for i, v in enumerate(r.get(name) or [])})
+            row.update({k: r.get(k) for k in ("spike_fraction", "max_active_fraction", "N", "wall_s", "message")})
+            _flat("extras.", r.get("extras") or {}, row)
             rows.append(row)
         cols = list(dict.fromkeys(k for row in rows for k in row))
         path = pathlib.Path(out_dir) / f"{e.name}.csv"
@@ -75,18 +68,13 @@ def write_results_json(path, experiments, results, keys, summaries, info, seeds)
     Parameters
     ----------
     path : pathlib.Path
-    experiments : list of Experiment
-    results : dict
-    keys : dict
+    experiments, results, keys
+        As for :func:`write_csvs`.
     summaries : dict
-        Experiment name to its summary (each experiment's ``analyse``); ``"timing"``
-        to the timing summary.
+        Experiment name to its ``analyse`` output; ``"timing"`` to the timing summary.
     info : dict
+        Run information (``command``, ``backend``, times...).
     seeds : list of int
-
-    Returns
-    -------
-    pathlib.Path
     """
     doc = {
         "meta": {**{k: v for k, v in info.items() if k != "keys"}, "seeds": list(seeds), "version": __version__,

@@ -1,23 +1,31 @@
 """What happens to a run that raised or whose worker was lost (shared by both backends)."""
 
 
-def _failed(message):
-    return {"status": "failed", "message": message}
+def _errored(exc):
+    """The result of a run that raised (a bug, not a divergence)."""
+    return {"status": "error", "message": f"{type(exc).__name__}: {exc}"}
 
 
-def errored(exc):
-    """The result of a run that raised (a bug, not a divergence).
+def settle(result, key, spec, record, lost=()):
+    """Record ``result()`` (an error result if it raised), or return its exception if it is one of ``lost``.
 
     Parameters
     ----------
-    exc : Exception
-        What it raised.
-
-    Returns
-    -------
-    dict
+    result : callable
+        A finished future's ``result``.
+    key, spec, record
+        As for :func:`retry`.
+    lost : exception class or tuple of them, optional
+        What means the worker was lost (the run is to be retried).
     """
-    return {"status": "error", "message": f"{type(exc).__name__}: {exc}"}
+    try:
+        res = result()
+    except lost as exc:
+        return exc
+    except Exception as exc:  # noqa: BLE001 - a bug in one run must not stop the sweep
+        res = _errored(exc)
+    record(key, spec, res)
+    return None
 
 
 def retry(attempts, key, spec, max_attempts, record, resubmit, why):
@@ -28,11 +36,8 @@ def retry(attempts, key, spec, max_attempts, record, resubmit, why):
     attempts : collections.Counter
         Tries per key so far.
     key : str
-        Cache key.
     spec : dict
-        Run spec.
     max_attempts : int
-        Tries before the run counts as failed.
     record : callable
         ``record(key, spec, result)``.
     resubmit : callable
@@ -42,6 +47,6 @@ def retry(attempts, key, spec, max_attempts, record, resubmit, why):
     """
     attempts[key] += 1
     if attempts[key] >= max_attempts:
-        record(key, spec, _failed(why.format(n=attempts[key])))
+        record(key, spec, {"status": "failed", "message": why.format(n=attempts[key])})
     else:
         resubmit(key, spec)

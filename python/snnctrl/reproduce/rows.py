@@ -21,41 +21,22 @@ class Rows:
         self.specs = list(specs) if specs is not None else [None] * len(self.pairs)
 
     def where(self, **kw):
-        """Entries whose labels equal the given values.
-
-        Parameters
-        ----------
-        **kw : object
-            Label name to required value (a ``params`` key may be given as ``p_<key>``).
-
-        Returns
-        -------
-        Rows
-        """
+        """Entries whose labels equal the given values (a ``params`` key is given as ``p_<key>``)."""
         def ok(lab):
-            for k, v in kw.items():
-                got = lab["params"].get(k[2:]) if k.startswith("p_") else lab.get(k)
-                if got != v:
-                    return False
-            return True
+            return all((lab["params"].get(k[2:]) if k.startswith("p_") else lab.get(k)) == v for k, v in kw.items())
 
         keep = [i for i, (lab, _) in enumerate(self.pairs) if ok(lab)]
         return Rows([self.pairs[i] for i in keep], [self.specs[i] for i in keep])
 
     def values(self, fn, width=None):
-        """One metric per entry; failed runs (or None metrics) give NaN rows.
+        """One metric per entry, shape ``(n, width)``; failed runs (or None metrics) give NaN rows.
 
         Parameters
         ----------
         fn : callable
             ``fn(result)`` returning a number or a list.
         width : int, optional
-            Length of the list metric (inferred from the first ok run).
-
-        Returns
-        -------
-        numpy.ndarray
-            Shape ``(len, width)`` (``(len, 1)`` for scalars).
+            Length of the list metric (inferred from the first ok run; 1 for scalars).
         """
         vals = []
         for _, r in self.pairs:
@@ -83,10 +64,6 @@ class Rows:
         ----------
         fn : callable
             ``fn(result)``.
-
-        Returns
-        -------
-        dict
         """
         v = self.values(fn)
         return summarize(v[:, 0] if v.shape[1] == 1 else v)
@@ -107,25 +84,15 @@ class Rows:
         return f"{self.n - self.n_failed}/{self.n}"
 
     def cases(self):
-        """Case studies present, in order of appearance.
-
-        Returns
-        -------
-        list of str
-        """
+        """Case studies present, in order of appearance."""
         return list(dict.fromkeys(lab["case"] for lab, _ in self.pairs))
 
     def families(self, case):
-        """Families present for a case study, with their preset, in order of appearance.
+        """``(family, preset)`` of the families present for a case study, in order of appearance.
 
         Parameters
         ----------
         case : str
-
-        Returns
-        -------
-        list of (str, str)
-            ``(family, preset)``.
         """
         seen = {}
         for lab, _ in self.pairs:
@@ -134,17 +101,13 @@ class Rows:
         return list(seen.items())
 
 
+# Metrics of a run result ``r`` for :meth:`Rows.values`.
 def avg_state(r):
-    """Averaged ``|x_i|`` after t_avg (the paper's metric).
+    """Averaged ``|x_i|`` after t_avg per state (the paper's metric).
 
     Parameters
     ----------
     r : dict
-        Run result.
-
-    Returns
-    -------
-    list of float
     """
     return r["avg_abs_state"]
 
@@ -155,26 +118,16 @@ def overall(r):
     Parameters
     ----------
     r : dict
-        Run result.
-
-    Returns
-    -------
-    float
     """
     return float(np.mean(r["avg_abs_state"]))
 
 
 def spikes_percent(r):
-    """Spikes emitted as a percentage of possible spikes (N x steps).
+    """Spikes emitted as a percentage of possible spikes (N x steps); None for a non-spiking run.
 
     Parameters
     ----------
     r : dict
-        Run result.
-
-    Returns
-    -------
-    float or None
     """
     return None if r.get("spike_fraction") is None else 100.0 * r["spike_fraction"]
 
@@ -186,11 +139,9 @@ def experiment_rows(experiment, results, keys):
     ----------
     experiment : Experiment
     results : dict
+        Cache key to result.
     keys : list of str
-
-    Returns
-    -------
-    Rows
+        Key of each entry.
     """
     return Rows([(en.labels, results[k]) for en, k in zip(experiment.entries, keys)],
                 [en.spec for en in experiment.entries])

@@ -14,8 +14,8 @@ class Section:
     ----------
     doc : Doc
     figdir : pathlib.Path
-        Folder of the figures.
     seeds : list of int
+        The first is the representative seed.
     """
 
     def __init__(self, doc, figdir, seeds):
@@ -35,23 +35,17 @@ class Section:
         name : str
             File name (without folder).
         caption : str
-            Caption.
         """
         path = figures.save(fig, self.figdir / name)
         self.figures.append(path)
         self.doc.img(path, caption)
 
     def run(self, spec):
-        """Full simulation of one run spec (cached for the report), None if it diverges.
+        """``(scenario, result)`` of one run spec, simulated once for the report; ``(None, None)`` if it diverges.
 
         Parameters
         ----------
         spec : dict
-
-        Returns
-        -------
-        scenario : Scenario
-        result : SimulationResult or None
         """
         key = json.dumps({k: v for k, v in spec.items() if k != "extras"}, sort_keys=True)
         if key not in self._runs:
@@ -62,18 +56,12 @@ class Section:
         return self._runs[key]
 
     def representative(self, rows, methods):
-        """The representative seed's run of each method among ``rows`` (one setting).
+        """``(scenario, {method: result})`` of the representative seed's runs among ``rows`` (one setting).
 
         Parameters
         ----------
         rows : Rows
         methods : list of str
-            Methods wanted.
-
-        Returns
-        -------
-        scenario : Scenario or None
-        results : dict
         """
         scenario, out = None, {}
         for m in methods:

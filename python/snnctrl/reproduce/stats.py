@@ -12,28 +12,22 @@ import numpy as np
 CONFIDENCE = 0.95
 
 
+def _nonzero(v, tiny=1e-300):
+    return v if abs(v) > tiny else tiny
+
+
 def _betacf(a, b, x):
     """Continued fraction of the incomplete beta function (modified Lentz)."""
-    tiny = 1e-300
     qab, qap, qam = a + b, a + 1.0, a - 1.0
-    c, d = 1.0, 1.0 - qab * x / qap
-    d = 1.0 / (d if abs(d) > tiny else tiny)
+    c, d = 1.0, 1.0 / _nonzero(1.0 - qab * x / qap)
     h = d
     for m in range(1, 400):
         m2 = 2 * m
-        aa = m * (b - m) * x / ((qam + m2) * (a + m2))
-        d = 1.0 + aa * d
-        d = 1.0 / (d if abs(d) > tiny else tiny)
-        c = 1.0 + aa / c
-        c = c if abs(c) > tiny else tiny
-        h *= d * c
-        aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2))
-        d = 1.0 + aa * d
-        d = 1.0 / (d if abs(d) > tiny else tiny)
-        c = 1.0 + aa / c
-        c = c if abs(c) > tiny else tiny
-        delta = d * c
-        h *= delta
+        for aa in (m * (b - m) * x / ((qam + m2) * (a + m2)), -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2))):
+            d = 1.0 / _nonzero(1.0 + aa * d)
+            c = _nonzero(1.0 + aa / c)
+            delta = d * c
+            h *= delta
         if abs(delta - 1.0) < 1e-15:
             break
     return h
@@ -58,13 +52,8 @@ def t_cdf(t, df):
     Parameters
     ----------
     t : float
-        Argument.
     df : float
         Degrees of freedom (> 0).
-
-    Returns
-    -------
-    float
     """
     if df <= 0:
         raise ValueError(f"df: must be positive, got {df}")
@@ -81,10 +70,6 @@ def t_quantile(p, df):
         Probability in (0, 1).
     df : float
         Degrees of freedom (> 0).
-
-    Returns
-    -------
-    float
     """
     if not 0.0 < p < 1.0:
         raise ValueError(f"p: must lie in (0, 1), got {p}")
@@ -109,16 +94,14 @@ def t_quantile(p, df):
 
 
 def summarize(values, confidence=CONFIDENCE):
-    """Mean, sample standard deviation and t-interval of the mean over seeds.
-
-    Non-finite entries (failed runs) are left out and counted.
+    """Mean, sample standard deviation and t-interval of the mean over seeds; non-finite rows (failed runs) left out.
 
     Parameters
     ----------
     values : array_like, shape (M,) or (M, k)
         One row per seed; columns are summarised independently.
     confidence : float, optional
-        Level of the two-sided interval for the mean (default 0.95).
+        Level of the two-sided interval for the mean.
 
     Returns
     -------
@@ -165,13 +148,7 @@ def fmt(x, digits=3):
     Parameters
     ----------
     x : float or None
-        The number.
     digits : int, optional
-        Significant digits.
-
-    Returns
-    -------
-    str
     """
     if x is None or not np.isfinite(x):
         return "-"
@@ -193,17 +170,12 @@ def fmt_mean_std(summary, index=None, digits=3, scale=1.0):
     Parameters
     ----------
     summary : dict
-        Output of :func:`summarize`.
     index : int, optional
         Column for 2-D summaries.
     digits : int, optional
         Significant digits.
     scale : float, optional
         Factor applied first (e.g. 100 for percent).
-
-    Returns
-    -------
-    str
     """
     m, s = _fields(summary, ("mean", "std"), index)
     if m is None or not np.isfinite(m):
@@ -219,18 +191,8 @@ def fmt_ci(summary, index=None, digits=3, scale=1.0):
 
     Parameters
     ----------
-    summary : dict
-        Output of :func:`summarize`.
-    index : int, optional
-        Column for 2-D summaries.
-    digits : int, optional
-        Significant digits.
-    scale : float, optional
-        Factor applied first.
-
-    Returns
-    -------
-    str
+    summary, index, digits, scale
+        As for :func:`fmt_mean_std`.
     """
     lo, hi = _fields(summary, ("ci_low", "ci_high"), index)
     if not (np.isfinite(lo) and np.isfinite(hi)):

@@ -1,15 +1,8 @@
 """What every experiment builds on: case studies, preset families, entries.
 
-An experiment is a name and a list of :class:`Entry` objects: a run spec (what to
-simulate; the cache key) plus labels (how the report groups it: case study, preset
-family, method, seed, swept parameter). Specs that describe the same run (e.g. the
-nominal SNN run, the N = 350 point of the network-size sweep and the x1 point of the
-decoder-scale sweep) are the same dictionary, so they are computed once.
-
-Preset families per case study: ``corrected`` (``workbench``, ``rendezvous``),
-``paper-code`` (``*-paper-code``) and, when the presets exist, ``scaled``
-(``*-scaled``: the improved spiking design). Any other family can be added to
-:data:`FAMILIES`.
+An experiment is a name and a list of :class:`Entry` objects. Specs that describe the
+same run (e.g. the nominal SNN run, the N = 350 point of the network-size sweep and the
+x1 point of the decoder-scale sweep) are the same dictionary, so they are computed once.
 """
 
 import numpy as np
@@ -25,7 +18,7 @@ CASES = {
                    "windows": [[0.0, 100.0], [100.0, 360.0]]},
 }
 
-#: Preset family -> preset name pattern (``{case}`` is replaced).
+#: Preset family -> preset name pattern (``{case}`` is replaced); ``scaled`` is the improved design.
 FAMILIES = {"corrected": "{case}", "paper-code": "{case}-paper-code", "scaled": "{case}-scaled"}
 
 
@@ -35,10 +28,6 @@ def is_spiking(method):
     Parameters
     ----------
     method : str
-
-    Returns
-    -------
-    bool
     """
     return bool(method_info(method).spiking)
 
@@ -50,8 +39,8 @@ class Entry:
     ----------
     spec : dict
     labels : dict
-        ``case``, ``family``, ``preset``, ``method``, ``seed``, ``variant`` (a label
-        of the swept setting, ``""`` for none) and ``params`` (the swept values).
+        ``case``, ``family``, ``preset``, ``method``, ``seed``, ``variant`` (label of the
+        swept setting, ``""`` for none) and ``params`` (the swept values).
     """
 
     __slots__ = ("spec", "labels")
@@ -73,12 +62,10 @@ class Experiment:
     name : str
         Registry name.
     entries : list of Entry
-        Its runs.
     meta : dict, optional
         Grids and settings (for the report and figures).
-    title : str, optional
-    paper_ref : str, optional
-        The paper's figures and tables.
+    title, paper_ref : str, optional
+        Heading and the paper's figures and tables.
     """
 
     def __init__(self, name, entries, meta=None, title=None, paper_ref=""):
@@ -93,44 +80,29 @@ class Experiment:
 
 
 def family_presets(case, families=None):
-    """The presets of a case study's families that exist.
+    """``(family, preset)`` of a case study's families whose preset exists.
 
     Parameters
     ----------
     case : str
     families : list of str, optional
-
-    Returns
-    -------
-    list of (str, str)
-        ``(family, preset)`` pairs.
+        Default: all of :data:`FAMILIES`.
     """
     names = preset_names()
-    out = []
-    for fam, pattern in FAMILIES.items():
-        if families is not None and fam not in families:
-            continue
-        preset = pattern.format(case=case)
-        if preset in names:
-            out.append((fam, preset))
-    return out
+    pairs = [(fam, pattern.format(case=case)) for fam, pattern in FAMILIES.items()
+             if families is None or fam in families]
+    return [(fam, preset) for fam, preset in pairs if preset in names]
 
 
 _CONFIG_CACHE = {}
 
 
 def preset_value(preset, dotted):
-    """A preset's value of a dotted scenario key.
+    """A preset's value of a dotted scenario key (``"section.key"``).
 
     Parameters
     ----------
-    preset : str
-    dotted : str
-        ``"section.key"``.
-
-    Returns
-    -------
-    object
+    preset, dotted : str
     """
     if preset not in _CONFIG_CACHE:
         _CONFIG_CACHE[preset] = load_scenario(preset).config
@@ -139,18 +111,13 @@ def preset_value(preset, dotted):
 
 
 def resolve_relative(preset, relative):
-    """Turn multipliers of a preset's values into absolute overrides.
+    """Absolute overrides (dotted key to the preset's value times the multiplier) from multipliers.
 
     Parameters
     ----------
     preset : str
     relative : dict
         Dotted key to multiplier, e.g. ``{"network.D_scale": 0.5}``.
-
-    Returns
-    -------
-    dict
-        Dotted key to value (the preset's value times the multiplier).
     """
     return {k: float(preset_value(preset, k)) * float(m) for k, m in relative.items()}
 
@@ -160,7 +127,6 @@ def _effective(preset, overrides):
     out = {}
     for k, v in overrides.items():
         cur = preset_value(preset, k)
-        same = False
         try:
             same = cur == v or (isinstance(v, float) and isinstance(cur, (int, float))
                                 and np.isclose(float(cur), v, rtol=1e-14, atol=0))
@@ -176,11 +142,7 @@ def make_entry(case, family, preset, method, seed, overrides=None, extras=None, 
 
     Parameters
     ----------
-    case : str
-    family : str
-        Preset family.
-    preset : str
-    method : str
+    case, family, preset, method : str
     seed : int
     overrides : dict, optional
         Dotted scenario overrides (values equal to the preset's are dropped).
@@ -190,10 +152,6 @@ def make_entry(case, family, preset, method, seed, overrides=None, extras=None, 
         Label of the swept setting.
     params : dict, optional
         Swept values, for tables and figures.
-
-    Returns
-    -------
-    Entry
     """
     ex = {}
     if is_spiking(method):
@@ -209,16 +167,12 @@ def make_entry(case, family, preset, method, seed, overrides=None, extras=None, 
 
 
 def settings(cases, families):
-    """Every (case study, family, preset) of a sweep, in report order.
+    """Every ``(case, family, preset)`` of a sweep, in report order.
 
     Parameters
     ----------
     cases : list of str
     families : list of str or None
-
-    Yields
-    ------
-    (str, str, str)
     """
     for case in cases:
         for family, preset in family_presets(case, families):
@@ -226,25 +180,15 @@ def settings(cases, families):
 
 
 def spiking_methods():
-    """The spiking methods, in the core registry's order.
-
-    Returns
-    -------
-    tuple of str
-    """
+    """The spiking methods, in the core registry's order."""
     return tuple(m.name for m in method_registry() if m.spiking)
 
 
 def methods_with_estimator(estimator):
-    """The methods whose estimator is ``estimator``, in the core registry's order.
+    """The methods whose estimator is ``estimator`` (as the registry spells it), in the registry's order.
 
     Parameters
     ----------
     estimator : str
-        As the registry spells it.
-
-    Returns
-    -------
-    tuple of str
     """
     return tuple(m.name for m in method_registry() if str(m.estimator) == estimator)

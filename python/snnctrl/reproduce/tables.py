@@ -2,26 +2,55 @@
 per-method table, the active-neuron windows and the representative-run figures.
 
 Each comes as a pair: ``*_summary`` (rows -> summary dict, for results.json) and
-``render_*`` (summary -> Markdown blocks and figures).
+``render_*`` (summary -> Markdown blocks and figures). The paper's numbers and the
+closing note's discussion are package data: ``data/paper.toml`` (Tables 3-5, the
+qualitative claims) and ``data/discussion.md`` (why our numbers differ).
 """
+
+import functools
+import pathlib
+
+try:
+    import tomllib
+except ImportError:  # Python < 3.11
+    import tomli as tomllib
 
 from ..presets import load_scenario
 from ..runner import state_labels
 from ..styles import method_label
 from . import figures
-from .paper import claims, paper
 from .rows import avg_state, spikes_percent
 from .stats import fmt, fmt_ci, fmt_mean_std, summarize
 from .sweep import CASES
 
+_DATA = pathlib.Path(__file__).with_name("data")
+
+
+@functools.lru_cache(maxsize=1)
+def paper():
+    """The paper's ``tables`` (key -> ``title``, ``experiment``, ``values`` per method, optional
+    ``spike_percent``) and ``claims`` (name -> value)."""
+    return tomllib.loads((_DATA / "paper.toml").read_text(encoding="utf-8"))
+
+
+def claims():
+    """The paper's qualitative claims (name -> value)."""
+    return paper()["claims"]
+
+
+def discussion():
+    """The bullets of ``data/discussion.md`` (one string per ``* `` item, lines joined)."""
+    items = []
+    for line in (_DATA / "discussion.md").read_text(encoding="utf-8").splitlines():
+        if line.startswith("* "):
+            items.append(line[2:].strip())
+        elif line.strip() and items:
+            items[-1] += " " + line.strip()
+    return items
+
 
 def table_methods():
-    """The methods the paper's Tables 3-5 compare (the keys of its values, in order).
-
-    Returns
-    -------
-    tuple of str
-    """
+    """The methods the paper's Tables 3-5 compare (the keys of its values, in order)."""
     return tuple(paper()["tables"]["table3"]["values"])
 
 
@@ -31,11 +60,6 @@ def states_of(preset):
     Parameters
     ----------
     preset : str
-
-    Returns
-    -------
-    scenario : Scenario
-    labels : list of str
     """
     sc = load_scenario(preset)
     return sc, state_labels(sc)
@@ -46,14 +70,7 @@ def ratio(ours, paper):
 
     Parameters
     ----------
-    ours : float
-        Our value.
-    paper : float or None
-        The reference.
-
-    Returns
-    -------
-    str
+    ours, paper : float or None
     """
     if paper is None or ours is None or ours != ours or abs(ours) == float("inf") or paper == 0:
         return "-"
@@ -69,13 +86,8 @@ def cell(summary, i=None, digits=3, ci=True):
     i : int, optional
         Column of a 2-D summary.
     digits : int, optional
-        Significant digits.
     ci : bool, optional
         Append the 95 % interval.
-
-    Returns
-    -------
-    str
     """
     text = fmt_mean_std(summary, i, digits)
     if ci and text != "-":
@@ -84,18 +96,8 @@ def cell(summary, i=None, digits=3, ci=True):
 
 
 # ------------------------------------------------------------- the paper's tables
-def paper_table_summary(rows):
-    """Averaged |x| per family and method and the spike share, for a paper table.
-
-    Parameters
-    ----------
-    rows : Rows
-
-    Returns
-    -------
-    dict
-        ``{family: {method: summary, "spike_percent": summary}}``.
-    """
+def _paper_table_summary(rows):
+    """``{family: {method: summary, "spike_percent": summary}}`` of a paper table's averaged |x|."""
     out = {}
     for fam, _ in rows.families(rows.cases()[0]) if rows.n else []:
         by_m = {m: rows.where(family=fam, method=m) for m in table_methods()}
@@ -104,18 +106,8 @@ def paper_table_summary(rows):
     return out
 
 
-def render_paper_table(sec, rows, key, summ):
-    """Paper value, our mean +- std [95 % CI] and ratio per family, then a compact comparison.
-
-    Parameters
-    ----------
-    sec : Section
-    rows : Rows
-    key : str
-        The paper's table: ``"table3"``, ``"table4"`` or ``"table5"``.
-    summ : dict
-        :func:`paper_table_summary` output.
-    """
+def _render_paper_table(sec, rows, key, summ):
+    """Paper value, our mean +- std [95 % CI] and ratio per family, then a compact comparison."""
     T, methods = paper()["tables"][key], table_methods()
     case = rows.cases()[0]
     fams = rows.families(case)
@@ -166,18 +158,12 @@ def render_paper_table(sec, rows, key, summ):
 
 # ------------------------------------------------------------- per-method table
 def method_table_summary(rows, methods):
-    """Averaged |x| and spike share per family and method (a case study without paper values).
+    """``{family: {method: {"avg_abs_state": summary, "spike_percent": summary}}}`` (no paper values).
 
     Parameters
     ----------
     rows : Rows
     methods : tuple of str
-        Methods.
-
-    Returns
-    -------
-    dict
-        ``{family: {method: {"avg_abs_state": summary, "spike_percent": summary}}}``.
     """
     out = {}
     for fam, _ in rows.families(rows.cases()[0]) if rows.n else []:
@@ -197,6 +183,7 @@ def render_method_table(sec, rows, summ, title=None):
     sec : Section
     rows : Rows
     summ : dict
+        :func:`method_table_summary` output.
     title : str, optional
     """
     if not summ:
@@ -215,16 +202,11 @@ def render_method_table(sec, rows, summ, title=None):
 
 # ------------------------------------------------------------- active-neuron windows
 def active_summary(rows):
-    """Mean active-neuron share of SNN-LQR-MSIF in the case's windows, and its peak.
+    """``{family: {"windows", "active_percent", "peak_active_percent"}}`` of SNN-LQR-MSIF in the case's windows.
 
     Parameters
     ----------
     rows : Rows
-
-    Returns
-    -------
-    dict
-        ``{family: {"windows", "active_percent", "peak_active_percent"}}``.
     """
     case = rows.cases()[0]
     win = CASES[case]["windows"]
@@ -266,22 +248,18 @@ def render_active(sec, rows, summ):
 
 # ------------------------------------------------------------- representative runs
 def render_time_series(sec, rows, exp, what, fig_ref, marks=None, zoom=None):
-    """States (and, for the workbench, estimation errors) and the spike raster of the
-    representative seed, for every family.
+    """States (workbench: also estimation errors) and spike raster of the representative seed, per family.
 
     Parameters
     ----------
     sec : Section
     rows : Rows
     exp : str
-    what : str
-        Description for captions.
-    fig_ref : str
-        The paper's figure numbers.
-    marks : list of float, optional
-        Times to mark on the spike figure.
-    zoom : int, optional
-        Zoom half-width (steps) around the marks.
+        Experiment name (figure file prefix).
+    what, fig_ref : str
+        Description and the paper's figure numbers, for captions.
+    marks, zoom
+        As for :func:`~snnctrl.reproduce.figures.spikes_figure`.
     """
     case = rows.cases()[0]
     for fam, preset in rows.families(case):
@@ -307,10 +285,6 @@ def per_family(families, fn):
     families : list of str
     fn : callable
         ``fn(family)`` -> str.
-
-    Returns
-    -------
-    list of str
     """
     out = []
     for f in families:
@@ -327,23 +301,18 @@ PAPER_CASE = "rendezvous"
 
 
 def case_tables_summary(rows, key):
-    """The paper's table ``key`` for :data:`PAPER_CASE`, the per-method table for the others.
+    """``{key: ..., "<case>_table": ...}``: the paper's table ``key`` for :data:`PAPER_CASE`, per-method tables else.
 
     Parameters
     ----------
     rows : Rows
     key : str
-
-    Returns
-    -------
-    dict
-        ``{key: ..., "<case>_table": ...}`` for the case studies present.
     """
     out = {}
     for case in rows.cases():
         r = rows.where(case=case)
         if case == PAPER_CASE:
-            out[key] = paper_table_summary(r)
+            out[key] = _paper_table_summary(r)
         else:
             out[f"{case}_table"] = method_table_summary(r, table_methods())
     return out
@@ -363,7 +332,7 @@ def render_case_table(sec, rows, key, summary, heading):
     """
     case = rows.cases()[0]
     if case == PAPER_CASE:
-        render_paper_table(sec, rows, key, summary[key])
+        _render_paper_table(sec, rows, key, summary[key])
     else:
         sec.doc.h(3, heading)
         render_method_table(sec, rows, summary[f"{case}_table"])

@@ -8,12 +8,11 @@ A *run spec* is a small, JSON- and pickle-friendly dictionary::
      "seed": 3,
      "extras": {"windows": [[0, 100], [100, 360]]}}   # optional small diagnostics
 
-:func:`run_spec` loads the preset, applies the overrides, simulates and returns only
-the metrics (a few numbers per state, never time series). A run that diverges is a
-result (``status = "diverged"``), not an error, so a sweep counts it as failed and
-goes on. :func:`simulate_spec` runs the same spec with its time series: the report's
-representative runs are the experiments' own specs. Times become steps and silenced
-shares become neuron counts by the core's rules (:mod:`.core_rules`).
+:func:`run_spec` returns only the metrics (a few numbers per state, never time series);
+a run that diverges is a result (``status = "diverged"``), not an error, so a sweep
+counts it as failed and goes on. :func:`simulate_spec` runs the same spec with its time
+series (the report's representative runs). Times become steps and silenced shares
+neuron counts by the core's rules (:mod:`.core_rules`).
 """
 
 import functools
@@ -34,13 +33,7 @@ METRICS_VERSION = 1
 
 @functools.lru_cache(maxsize=1)
 def core_fingerprint():
-    """A short hash of the compiled core, so that cached runs of another build are not reused.
-
-    Returns
-    -------
-    str
-        16 hex digits of the SHA-256 of the extension module's file.
-    """
+    """16 hex digits of the SHA-256 of the compiled core's file, so that runs of another build are not reused."""
     from .. import _core
 
     path = getattr(_core, "__file__", None)
@@ -62,17 +55,8 @@ def _scenario(preset, overrides_json):
     return sc.with_overrides(overrides) if overrides else sc
 
 
-def scenario_of(spec):
-    """The scenario a run spec describes (preset with its overrides applied).
-
-    Parameters
-    ----------
-    spec : dict
-
-    Returns
-    -------
-    Scenario
-    """
+def _scenario_of(spec):
+    """The scenario of a run spec: its preset with the overrides applied."""
     return _scenario(spec["preset"], json.dumps(spec.get("overrides") or {}, sort_keys=True))
 
 
@@ -83,10 +67,6 @@ def json_clean(x):
     ----------
     x : object
         Nested dicts, lists, numbers.
-
-    Returns
-    -------
-    object
     """
     if isinstance(x, dict):
         return {k: json_clean(v) for k, v in x.items()}
@@ -117,25 +97,19 @@ def _test_hooks(hooks):
 
 
 def simulate_spec(spec):
-    """The scenario of a run spec and its full simulation (time series included).
+    """``(scenario, result)`` of a run spec: its full simulation, time series included.
 
     Parameters
     ----------
     spec : dict
 
-    Returns
-    -------
-    scenario : Scenario
-    result : SimulationResult
-
     Raises
     ------
     SimulationDiverged
-        When the run diverges.
     """
     from ..api import simulate
 
-    sc = scenario_of(spec)
+    sc = _scenario_of(spec)
     return sc, simulate(sc, spec["method"], seed=int(spec["seed"]))
 
 
@@ -145,9 +119,8 @@ def run_spec(spec):
     Parameters
     ----------
     spec : dict
-        ``preset``, ``overrides``, ``method``, ``seed`` and optionally ``extras``
-        (see the module docstring and :func:`compute_extras`) and ``test`` (fault
-        injection used by the test suite: ``die_once`` marker path, ``sleep`` seconds).
+        See the module docstring; optionally ``extras`` (:func:`compute_extras`) and ``test``
+        (fault injection for the tests: ``die_once`` marker path, ``sleep`` seconds).
 
     Returns
     -------
@@ -166,40 +139,25 @@ def run_spec(spec):
         sc, r = simulate_spec(spec)
     except SimulationDiverged as exc:
         return json_clean({"status": "diverged", "message": str(exc), "step": int(getattr(exc, "step", -1)),
-                       "wall_s": time.perf_counter() - t0, "core": core_fingerprint()})
-    out = {
-        "status": "ok",
-        "avg_abs_state": r.avg_abs_state,
-        "avg_abs_est_error": r.avg_abs_est_error,
-        "spike_fraction": r.spike_fraction if r.is_spiking else None,
-        "max_active_fraction": r.max_active_fraction if r.is_spiking else None,
-        "N": r.N if r.is_spiking else None,
-        "wall_s": time.perf_counter() - t0,
-        "extras": compute_extras(spec.get("extras") or {}, sc, r),
-        "core": core_fingerprint(),
-    }
+                           "wall_s": time.perf_counter() - t0, "core": core_fingerprint()})
+    out = {"status": "ok", "avg_abs_state": r.avg_abs_state, "avg_abs_est_error": r.avg_abs_est_error,
+           **{k: getattr(r, k) if r.is_spiking else None for k in ("spike_fraction", "max_active_fraction", "N")},
+           "wall_s": time.perf_counter() - t0, "extras": compute_extras(spec.get("extras") or {}, sc, r),
+           "core": core_fingerprint()}
     if not all(np.isfinite(out["avg_abs_state"])):
-        out["status"] = "diverged"
-        out["message"] = "non-finite averaged error"
+        out.update(status="diverged", message="non-finite averaged error")
     return json_clean(out)
 
 
 # ---------------------------------------------------------------------- extras
 def active_windows(result, sc, windows):
-    """Mean share of neurons active per step within time windows.
+    """Mean share of neurons active per step within each ``[t0, t1)`` window (s) of a spiking run.
 
     Parameters
     ----------
     result : SimulationResult
-        A spiking run.
     sc : Scenario
-        Its scenario.
     windows : list of (float, float)
-        ``[t0, t1)`` windows in seconds.
-
-    Returns
-    -------
-    list of float
     """
     af = result.active_fraction
     return [_mean_between(af, max(1, step_of(sc, t0)), min(af.size, step_of(sc, t1))) for t0, t1 in windows]
@@ -229,22 +187,10 @@ def _response(series, b0, k, end):
 def outlier_response(result, sc, times, before=20):
     """How the network and the estimate react to each measurement outlier.
 
-    For outlier step ``k`` and the steps up to the next outlier (or the end):
-    ``base_active`` is the mean active share over the ``before`` steps before ``k``,
-    ``peak_active`` the largest share in the first 10 steps from ``k``,
-    ``burst_steps`` the number of steps from ``k`` until the active share is back at
-    or below half-way between peak and base (the width of the burst, the paper's
-    "rejected within 2-3 time steps"); ``err_base`` and ``err_peak`` the norm of the
-    output estimation error ``|C (x - x_hat)|`` before and after, and
-    ``err_halflife_steps`` the steps until it is back half-way (None if not within the
-    window).
-
     Parameters
     ----------
     result : SimulationResult
-        The run.
     sc : Scenario
-        Its scenario.
     times : list of float
         Outlier times (s).
     before : int, optional
@@ -253,7 +199,12 @@ def outlier_response(result, sc, times, before=20):
     Returns
     -------
     list of dict
-        One entry per outlier.
+        Per outlier step ``k``, over the steps up to the next outlier (or the end):
+        ``base_active`` (mean active share over the ``before`` steps before ``k``),
+        ``peak_active`` (largest share in the 10 steps from ``k``), ``burst_steps`` (steps
+        until the share is back half-way from peak to base: the paper's "rejected within
+        2-3 time steps"), ``err_base``, ``err_peak`` and ``err_halflife_steps`` (the same
+        for ``|C (x - x_hat)|``; None if not within the window).
     """
     ks = [step_of(sc, t) for t in times]
     C = sc.C
@@ -282,7 +233,6 @@ def phase_rates(result, sc, bounds, fractions):
     result : SimulationResult
         A spiking run.
     sc : Scenario
-        Its scenario.
     bounds : list of float
         Phase boundaries in seconds, ``[0, t1, ..., t_final]``.
     fractions : list of float
@@ -319,18 +269,10 @@ def compute_extras(extras, sc, result):
     Parameters
     ----------
     extras : dict
-        ``windows`` (list of ``[t0, t1]``: mean active share, spiking runs),
-        ``outliers`` (list of times: :func:`outlier_response`),
-        ``phases`` (``{"bounds": [...], "fractions": [...]}``: :func:`phase_rates`,
-        spiking runs).
+        ``windows`` (:func:`active_windows`, spiking runs), ``outliers`` (times:
+        :func:`outlier_response`), ``phases`` (``bounds``, ``fractions``: :func:`phase_rates`, spiking runs).
     sc : Scenario
-        The scenario run.
     result : SimulationResult
-        The run.
-
-    Returns
-    -------
-    dict
     """
     out = {}
     if "windows" in extras and result.is_spiking:

@@ -1,16 +1,10 @@
 """The registry of experiments: one module per experiment, in report order.
 
-Each module defines ``NAME``, ``TITLE``, ``PAPER_REF`` and three functions:
-
-* ``specs(seeds, cases, families) -> (entries, meta)``: its runs (:class:`~snnctrl.reproduce.sweep.Entry`)
-  and the grids the report and ``results.json`` show;
-* ``analyse(rows) -> dict``: the summary of its rows (:class:`~snnctrl.reproduce.rows.Rows`), written
-  to ``results.json``;
-* ``render(section, rows, summary)``: its Markdown section and figures, from that summary;
-
-and optionally ``claims(summary, families) -> list of rows`` for the closing note's
-table of the paper's claims. Adding an experiment = a module here + one line in
-:data:`MODULES`.
+Each module defines ``NAME``, ``TITLE``, ``PAPER_REF``, ``specs(seeds, cases, families) ->
+(entries, meta)``, ``analyse(rows) -> summary`` (written to ``results.json``) and
+``render(section, rows, summary)``, optionally ``claims(summary, families)`` for the
+closing note (docs/architecture.md, "How to add an experiment"). Adding an experiment =
+a module here + one line in :data:`MODULES`.
 """
 
 from ..sweep import CASES, FAMILIES, Experiment
@@ -27,22 +21,17 @@ REQUIRED = ("NAME", "TITLE", "PAPER_REF", "specs", "analyse", "render")
 
 
 def build_experiment(name, seeds, cases=None, families=None):
-    """The entries of one experiment.
+    """One experiment of :data:`EXPERIMENT_NAMES`, with its entries.
 
     Parameters
     ----------
     name : str
-        One of :data:`EXPERIMENT_NAMES`.
     seeds : list of int
-        Seeds (every setting runs with each).
+        Every setting runs with each.
     cases : list of str, optional
         Case studies (default both).
     families : list of str, optional
         Preset families (default all that exist).
-
-    Returns
-    -------
-    Experiment
     """
     if name not in REGISTRY:
         raise ValueError(f"unknown experiment {name!r} (known: {', '.join(EXPERIMENT_NAMES)})")
@@ -52,22 +41,13 @@ def build_experiment(name, seeds, cases=None, families=None):
 
 
 def build_experiments(names, seeds, cases=None, families=None):
-    """Several experiments (see :func:`build_experiment`).
+    """Several experiments; unknown names, cases or families raise ValueError.
 
     Parameters
     ----------
     names : list of str
-        Experiment names (unknown names raise ValueError).
-    seeds : list of int
-        Seeds.
-    cases : list of str, optional
-        Case studies.
-    families : list of str, optional
-        Preset families.
-
-    Returns
-    -------
-    list of Experiment
+    seeds, cases, families
+        As for :func:`build_experiment`.
     """
     for given, known, what in ((names, EXPERIMENT_NAMES, "unknown experiment(s)"),
                                (cases, CASES, "--cases: unknown case(s)"),

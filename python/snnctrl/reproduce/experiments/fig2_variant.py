@@ -15,12 +15,7 @@ PAPER_REF = "Fig. 2 vs Fig. 3"
 
 
 def methods():
-    """The compared methods: the same estimator (MSIF) in every architecture.
-
-    Returns
-    -------
-    tuple of str
-    """
+    """The compared methods: the same estimator (MSIF) in every architecture."""
     return methods_with_estimator("msif")
 
 
@@ -43,26 +38,13 @@ def render(sec, rows, summary):
         render_method_table(sec, r, summary[f"{case}_table"])
         groups = [(fam, m, r.where(family=fam, method=m).values(overall)[:, 0])
                   for fam, _ in r.families(case) for m in methods()]
-        sec.fig(boxes_figure(f"Fig. 2 vs Fig. 3 ({case}): overall averaged error over seeds", groups,
-                                     "overall averaged error"), f"fig2_variant_{case}.png",
+        sec.fig(_boxes_figure(f"Fig. 2 vs Fig. 3 ({case}): overall averaged error over seeds", groups,
+                              "overall averaged error"), f"fig2_variant_{case}.png",
                 f"Fig. 2 variant ({case}): SNN-MSIF+LQR vs SNN-LQR-MSIF and the non-spiking LQR-MSIF.")
 
 
-def boxes_figure(title, groups, ylabel):
-    """Box plots of one metric over seeds, grouped by family and method.
-
-    Parameters
-    ----------
-    title : str
-    groups : list of (str, str, numpy.ndarray)
-        ``(family, method, values)``.
-    ylabel : str
-        Axis label.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
+def _boxes_figure(title, groups, ylabel):
+    """Box plots of one metric over seeds per ``(family, method, values)`` group."""
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(max(6, 0.9 * len(groups)), 4))
@@ -73,9 +55,7 @@ def boxes_figure(title, groups, ylabel):
         patch.set_alpha(0.4)
     ax.set_xticks(range(1, len(groups) + 1))
     ax.set_xticklabels([f"{f}\n{m}" for f, m, _ in groups], fontsize=7)
-    ax.set_yscale("log")
-    ax.set_ylabel(ylabel)
+    ax.set(yscale="log", ylabel=ylabel, title=title)
     ax.grid(True, axis="y", alpha=0.3)
-    ax.set_title(title)
     fig.tight_layout()
     return fig

@@ -78,33 +78,14 @@ def render(sec, rows, summary):
             sec.doc.p(f"Best cell: mu = {fmt(S['mu'][bi[0]], 2)}, nu = {fmt(S['nu'][bi[1]], 2)} "
                       f"(error {fmt(norm[bi], 2)} x the preset's, {fmt(spk[bi], 2)} % spikes); preset cell "
                       f"error {fmt(mean[i0, j0], 3)} with {fmt(spk[i0, j0], 2)} % spikes.")
-            sec.fig(munu_figure(f"Fig. 5 ({case}, {preset}): normalised averaged error", mus, nus, norm,
-                                        spk, fail, mu0, nu0), f"firing_rule_{case}_{fam}.png",
+            sec.fig(_munu_figure(f"Fig. 5 ({case}, {preset}): normalised averaged error", mus, nus, norm,
+                                 spk, fail, mu0, nu0), f"firing_rule_{case}_{fam}.png",
                     f"Fig. 5 ({case}, `{preset}`): normalised averaged error over (mu, nu); numbers: spikes "
                     f"in % of possible.")
 
 
-def munu_figure(title, mu_mults, nu_mults, normalized, spike_percent, failed, mu0, nu0):
-    """Fig. 5: normalised averaged error over a (mu, nu) grid, spike share printed per cell.
-
-    Parameters
-    ----------
-    title : str
-    mu_mults, nu_mults : list of float
-        Multipliers of the preset's mu (rows) and nu (columns).
-    normalized : numpy.ndarray
-        Mean overall error per cell divided by the preset cell's, shape (rows, cols).
-    spike_percent : numpy.ndarray
-        Mean spike share (%) per cell.
-    failed : numpy.ndarray
-        Share of failed (diverged) seeds per cell.
-    mu0, nu0 : float
-        The preset's values (marked with a white circle).
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
+def _munu_figure(title, mu_mults, nu_mults, normalized, spike_percent, failed, mu0, nu0):
+    """Fig. 5: normalised error per (mu, nu) cell (rows mu, columns nu), spike share and diverged share printed."""
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6.6, 5.4))
@@ -125,8 +106,7 @@ def munu_figure(title, mu_mults, nu_mults, normalized, spike_percent, failed, mu
     ax.set_xticklabels([f"{nu0 * m:.2g}" for m in nu_mults], fontsize=8)
     ax.set_yticks(range(len(mu_mults)))
     ax.set_yticklabels([f"{mu0 * m:.2g}" for m in mu_mults], fontsize=8)
-    ax.set_xlabel("nu")
-    ax.set_ylabel("mu")
+    ax.set(xlabel="nu", ylabel="mu")
     ax.set_title(title, fontsize=10)
     fig.tight_layout()
     return fig

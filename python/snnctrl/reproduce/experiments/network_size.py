@@ -5,11 +5,11 @@ versus N, the smallest working N and the best N; a run that raises
 import numpy as np
 
 from .. import figures
-from ..paper import claims as paper_claims
 from ..rows import overall
 from ..stats import fmt_mean_std
 from ..sweep import make_entry, settings
 from ..tables import cell, per_family
+from ..tables import claims as paper_claims
 
 NAME = "network-size"
 TITLE = "Network size"
@@ -87,7 +87,7 @@ def render(sec, rows, summary):
         sec.doc.table(["family", "smallest working N (within 10x of best)", "smallest N within 2x of best",
                        "best N", "error at best N", "LQR-MSIF (reference)"], verdict)
         marks = {"min_N": C["fig9_min_N"], "best_N": C["fig9_best_N"]} if case == "workbench" else None
-        sec.fig(network_size_figure(case, curves, marks), f"network_size_{case}.png",
+        sec.fig(_network_size_figure(case, curves, marks), f"network_size_{case}.png",
                 f"Fig. 9 ({case}): overall averaged error vs N, mean (line), median (dotted) and 95 % "
                 f"interval (band) over {len(sec.seeds)} seeds; dashed horizontal: LQR-MSIF, dash-dot "
                 f"vertical: smallest working N of each family.")
@@ -104,23 +104,8 @@ def claims(summary, families):
             + per_family(families, lambda f: str(wb[f]["best_N"]))]
 
 
-def network_size_figure(case, curves, claims=None):
-    """Averaged overall error after t_avg versus N (Fig. 9), mean and 95 % interval.
-
-    Parameters
-    ----------
-    case : str
-    curves : list of dict
-        Per family: ``family``, ``N`` (list), ``mean``, ``ci_low``, ``ci_high``,
-        ``median``, ``fail`` (share of seeds that diverged), ``reference`` (mean
-        LQR-MSIF error or None), ``min_working`` (N or None).
-    claims : dict, optional
-        ``min_N`` and ``best_N`` of the paper, drawn as vertical lines.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
+def _network_size_figure(case, curves, claims=None):
+    """Fig. 9: mean, median and 95 % interval of the overall error vs N per family; the paper's N as lines."""
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(8, 4.4))
@@ -142,11 +127,8 @@ def network_size_figure(case, curves, claims=None):
         for key, ls in (("min_N", ":"), ("best_N", "--")):
             if claims.get(key):
                 ax.axvline(claims[key], color="m", ls=ls, lw=1, label=f"paper {key.replace('_', ' ')} = {claims[key]}")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("number of neurons N")
-    ax.set_ylabel("overall averaged error")
-    ax.set_title(f"{case}: averaged error after t_avg vs N")
+    ax.set(xscale="log", yscale="log", xlabel="number of neurons N", ylabel="overall averaged error",
+           title=f"{case}: averaged error after t_avg vs N")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()

@@ -1,9 +1,9 @@
 """Experiment 1, nominal run (Figs. 4, 11, 12; Table 3): LQG, LQR-MSIF, SNN-LQR-MSIF on
 every preset family; the active-neuron share early and late."""
 
-from ..paper import claims as paper_claims
 from ..stats import fmt_mean_std
 from ..sweep import make_entry, settings
+from ..tables import claims as paper_claims
 from ..tables import (PAPER_CASE, active_summary, case_tables_summary, per_family, render_active,
                       render_case_table, render_time_series, table_methods)
 

@@ -2,10 +2,10 @@
 up at three instants; how many neurons fire, for how long, and how fast the estimate
 recovers."""
 
-from ..paper import claims as paper_claims
 from ...styles import method_label
 from ..stats import fmt_mean_std
 from ..sweep import is_spiking, make_entry, settings
+from ..tables import claims as paper_claims
 from ..tables import PAPER_CASE, case_tables_summary, per_family, render_case_table, render_time_series, table_methods
 
 NAME = "outliers"

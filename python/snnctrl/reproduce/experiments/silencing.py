@@ -93,8 +93,8 @@ def _render_family(sec, rows, case, fam, preset, by_m):
                     "err_ci": _half(eq), "style": style, "color": method_style(m)[0]}
                    for v, rq, eq, style in (("silenced", rs, es, "o-"), ("intact", ri, ei, "s--"))]
     labels = next(iter(by_m.values()))["phases"]
-    sec.fig(silencing_figure(f"Silencing ({case}, {preset}): mean and 95 % interval over seeds",
-                                     labels, series), f"silencing_{case}_{fam}.png",
+    sec.fig(_silencing_figure(f"Silencing ({case}, {preset}): mean and 95 % interval over seeds",
+                              labels, series), f"silencing_{case}_{fam}.png",
             f"Silencing ({case}, `{preset}`): spikes per second per surviving neuron and estimation "
             f"error per phase, silenced vs the same seeds intact.")
     r = rows.where(case=case, family=fam)
@@ -102,8 +102,8 @@ def _render_family(sec, rows, case, fam, preset, by_m):
     sc0, intact = sec.representative(r.where(variant="intact"), ["snn-lqr-msif"])
     if silenced and intact:
         s = SILENCING[case]
-        sec.fig(silencing_timeseries_figure(sc0, silenced["snn-lqr-msif"], intact["snn-lqr-msif"],
-                                                    s["times"], s["fractions"], f"{preset}, seed {sec.seed}"),
+        sec.fig(_silencing_timeseries_figure(sc0, silenced["snn-lqr-msif"], intact["snn-lqr-msif"],
+                                             s["times"], s["fractions"], f"{preset}, seed {sec.seed}"),
                 f"silencing_{case}_{fam}_timeseries.png",
                 f"Silencing ({case}, `{preset}`, seed {sec.seed}): population rate per surviving "
                 f"neuron and estimation error over time, SNN-LQR-MSIF.")
@@ -129,31 +129,16 @@ def render(sec, rows, summary):
         sec.doc.table(["family", "method", "variant"] + states, out)
 
 
-def silencing_figure(title, phases, series):
-    """Rates per surviving neuron and estimation error per phase, silenced vs intact.
-
-    Parameters
-    ----------
-    title : str
-    phases : list of str
-        Phase labels (e.g. ``"0-2 s, 0 % off"``).
-    series : list of dict
-        ``label``, ``rate`` / ``rate_ci`` (mean and half-width per phase),
-        ``err`` / ``err_ci`` (mean overall estimation error per phase), ``style``.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
+def _silencing_figure(title, phases, series):
+    """Rate per surviving neuron and estimation error per phase (mean, CI half-width), one series each."""
     import matplotlib.pyplot as plt
 
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 3.8))
     x = np.arange(len(phases))
     for i, s in enumerate(series):
-        a.errorbar(x + 0.04 * i, s["rate"], yerr=s["rate_ci"], fmt=s.get("style", "o-"), capsize=3,
-                   label=s["label"], color=s.get("color"))
-        b.errorbar(x + 0.04 * i, s["err"], yerr=s["err_ci"], fmt=s.get("style", "o-"), capsize=3,
-                   label=s["label"], color=s.get("color"))
+        for ax, k in ((a, "rate"), (b, "err")):
+            ax.errorbar(x + 0.04 * i, s[k], yerr=s[f"{k}_ci"], fmt=s.get("style", "o-"), capsize=3,
+                        label=s["label"], color=s.get("color"))
     for ax in (a, b):
         ax.set_xticks(x)
         ax.set_xticklabels(phases, fontsize=7)
@@ -167,24 +152,8 @@ def silencing_figure(title, phases, series):
     return fig
 
 
-def silencing_timeseries_figure(scenario, silenced, intact, times, fractions, title, bin_s=None):
-    """One representative run with silencing: population rate per surviving neuron and estimation error.
-
-    Parameters
-    ----------
-    scenario : Scenario
-    silenced, intact : SimulationResult
-        The run with silencing and the same seed without.
-    times, fractions : list of float
-        Silencing events.
-    title : str
-    bin_s : float, optional
-        Bin width of the rate (default: 1/50 of the run).
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
+def _silencing_timeseries_figure(scenario, silenced, intact, times, fractions, title, bin_s=None):
+    """Population rate per surviving neuron and estimation error over time, silenced vs intact."""
     import matplotlib.pyplot as plt
 
     T = silenced.t[-1]
@@ -213,9 +182,7 @@ def silencing_timeseries_figure(scenario, silenced, intact, times, fractions, ti
             ax.axvline(t, color="tab:red", lw=0.8)
         a.text(t, a.get_ylim()[1] * 0.9, f" {100 * f:.0f}% off", color="tab:red", fontsize=8, va="top")
     a.set_ylabel("spikes/s per surviving neuron")
-    b.set_ylabel("|x - x_hat|")
-    b.set_yscale("log")
-    b.set_xlabel("time (s)")
+    b.set(ylabel="|x - x_hat|", yscale="log", xlabel="time (s)")
     a.legend(fontsize=8)
     for ax in (a, b):
         ax.grid(True, alpha=0.3)

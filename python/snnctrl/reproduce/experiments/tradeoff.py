@@ -63,25 +63,13 @@ def render(sec, rows, summary):
             curves.append(pts)
         sec.doc.h(3, case)
         sec.doc.table(["family", "sweep point", "D_scale", "overall error", "spikes (%)", "runs ok"], out)
-        sec.fig(tradeoff_figure(f"{case}: error vs spike share over the decoder scale", curves),
+        sec.fig(_tradeoff_figure(f"{case}: error vs spike share over the decoder scale", curves),
                 f"tradeoff_{case}.png", f"Trade-off ({case}): mean overall averaged error vs mean spike share, "
                                         f"error bars one standard deviation.")
 
 
-def tradeoff_figure(title, curves):
-    """Error versus spike share over a decoder-scale sweep, one curve per preset.
-
-    Parameters
-    ----------
-    title : str
-    curves : list of dict
-        ``family``, ``preset``, ``labels`` (per point), ``spikes`` / ``spikes_std`` (%),
-        ``err`` / ``err_std`` (overall averaged error).
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
+def _tradeoff_figure(title, curves):
+    """Error vs spike share (mean +- std) over the decoder-scale sweep, one curve per preset."""
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7.5, 4.6))
@@ -93,12 +81,9 @@ def tradeoff_figure(title, curves):
             if np.isfinite(x) and np.isfinite(y):
                 ax.annotate(lab.replace("D_scale ", ""), (x, y), fontsize=7, color=col,
                             xytext=(3, 3), textcoords="offset points")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("spikes (% of possible)")
-    ax.set_ylabel("overall averaged error after t_avg")
+    ax.set(xscale="log", yscale="log", xlabel="spikes (% of possible)", ylabel="overall averaged error after t_avg",
+           title=title)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
-    ax.set_title(title)
     fig.tight_layout()
     return fig
