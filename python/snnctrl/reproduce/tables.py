@@ -28,8 +28,10 @@ _DATA = pathlib.Path(__file__).with_name("data")
 
 @functools.lru_cache(maxsize=1)
 def paper():
-    """The paper's ``tables`` (key -> ``title``, ``experiment``, ``values`` per method, optional
-    ``spike_percent``) and ``claims`` (name -> value)."""
+    """The paper's ``tables`` and ``claims`` (name -> value) from ``data/paper.toml``.
+
+    Each table has a ``title``, its ``experiment``, ``values`` per method and optionally ``spike_percent``.
+    """
     return tomllib.loads((_DATA / "paper.toml").read_text(encoding="utf-8"))
 
 
