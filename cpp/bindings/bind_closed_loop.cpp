@@ -28,6 +28,7 @@ void bind_closed_loop(py::module_& m) {
       .def_readonly("seed", &R::seed, "seed of the run")
       .def_readonly("N", &R::N, "neurons (0 for non-spiking methods)")
       .def_readonly("wall_seconds", &R::wall_seconds, "wall time of the run in the core (s)")
+      .def_readonly("saturated_steps", &R::saturated_steps, "steps whose control was clipped to controller.u_max")
       .def_property_readonly("t", [](const R& r) -> const Vec& { return r.t; }, ref, "times, steps + 1")
       .def_property_readonly("x", [](const R& r) -> const Mat& { return r.x; }, ref, "true states, one row per step")
       .def_property_readonly("x_hat", [](const R& r) -> const Mat& { return r.x_hat; }, ref, "estimates per step")

@@ -43,7 +43,9 @@ SimulationResult simulate(const Scenario& s, const std::string& method, std::uin
   }
   Vec z = plant.measure();
   for (long k = 0;; ++k) {
-    const Vec u = ctrl->control(plant.x());
+    bool saturated = false;
+    const Vec u = ctrl->command(plant.x(), &saturated);
+    if (saturated && k < K) ++r.saturated_steps;
     const Vec xhat = ctrl->estimate();
     check_divergence(s, method, k, plant.x(), xhat, u);
     r.x.row(k) = plant.x().transpose();

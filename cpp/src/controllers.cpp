@@ -7,12 +7,25 @@
 namespace snnctrl {
 
 Controller::Controller(const Scenario& s, std::string method)
-    : method_(std::move(method)), dt_(s.dt), feedback_(s.feedback) {
+    : method_(std::move(method)), dt_(s.dt), feedback_(s.feedback), u_max_(s.u_max) {
   s.validate();
   Kc_ = lqr(s.model.A, s.model.B, s.Qc, s.Rc).K;
   model_hat_ = LinearModel(s.estimator.model_scale * s.model.A, s.model.B, s.model.C);
   x_ref_ = s.reference(0);
   x_ref_prev_ = x_ref_;
+}
+
+Vec Controller::command(const Vec& x_true, bool* saturated) const {
+  Vec u = control(x_true);
+  bool clipped = false;
+  for (long i = 0; i < u_max_.size(); ++i) {
+    if (std::abs(u(i)) > u_max_(i)) {
+      u(i) = std::copysign(u_max_(i), u(i));
+      clipped = true;
+    }
+  }
+  if (saturated) *saturated = clipped;
+  return u;
 }
 
 Vec Controller::advance_reference(const Vec& x_ref) {

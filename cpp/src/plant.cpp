@@ -22,6 +22,12 @@ Plant::Plant(const Scenario& s, std::uint64_t seed)
     Lq_ = psd_factor(s.noise.Q);
   }
   Lr_ = psd_factor(s.noise.R);
+  if (s.truth.kind == Truth::TwoBody) {
+    // Scenario units are km; the orbit works in metres, like the relative state.
+    GravityModel g{s.truth.mu * 1e9, s.truth.j2 ? kEarthJ2 : 0.0, s.truth.j2 ? kEarthRadius : 0.0};
+    orbit_.emplace(g, orbit_at_periapsis(g.mu, s.truth.orbit_radius * 1e3, s.truth.eccentricity, s.truth.inclination),
+                   s.x0);
+  }
   outlier_factor_by_step_.assign(s.steps + 1, 1.0);
   for (const auto& o : s.noise.outliers) {
     const long k = s.outlier_step(o);
@@ -33,7 +39,12 @@ Vec Plant::dynamics(const Vec& x, const Vec& u, const Vec& w) const { return A_ 
 
 void Plant::step(const Vec& u) {
   const long n = x_.size();
-  if (process_ == ProcessNoiseModel::ZohSpectralDensity) {
+  if (orbit_) {
+    // The nonlinear flow over dt, then the same ZOH process noise as the linear plant.
+    orbit_->step(u, dt_);
+    x_ = orbit_->x_lvlh() + Lq_ * process_rng_.normal_vector(n);
+    orbit_->set_x_lvlh(x_);
+  } else if (process_ == ProcessNoiseModel::ZohSpectralDensity) {
     x_ = Ad_ * x_ + Bd_ * u + Lq_ * process_rng_.normal_vector(n);
   } else {
     // Published code: RK4 of A x + B u + sqrt(Q) randn, a fresh draw in every stage.
@@ -51,11 +62,18 @@ Vec Plant::measure() {
   return C_ * x_ + f * (Lr_ * sensor_rng_.normal_vector(C_.rows()));
 }
 
+Plant::State Plant::save() const {
+  State s{x_, k_, process_rng_.state(), sensor_rng_.state(), {}};
+  if (orbit_) s.orbit = orbit_->state();
+  return s;
+}
+
 void Plant::save(ByteWriter& w) const {
   w.put(x_);
   w.put(k_);
   w.put(process_rng_.state());
   w.put(sensor_rng_.state());
+  if (orbit_) w.raw(orbit_->state());
 }
 
 void Plant::load(ByteReader& r) {
@@ -64,6 +82,7 @@ void Plant::load(ByteReader& r) {
   r.get(s.k);
   r.get(s.process_rng);
   r.get(s.sensor_rng);
+  if (orbit_) r.raw(s.orbit);
   if (s.x.size() != x_.size()) throw InvalidArgument("state", "plant state size does not match");
   restore(s);
 }
@@ -73,6 +92,7 @@ void Plant::restore(const State& s) {
   k_ = s.k;
   process_rng_.set_state(s.process_rng);
   sensor_rng_.set_state(s.sensor_rng);
+  if (orbit_) orbit_->set_state(s.orbit);
 }
 
 }  // namespace snnctrl

@@ -32,6 +32,21 @@ void Scenario::validate() const {
     if (!std::isfinite(o.t) || o.t < 0 || o.t > dt * steps) throw InvalidArgument("faults.outliers.t", "must lie within the run");
     if (!std::isfinite(o.factor) || o.factor <= 0) throw InvalidArgument("faults.outliers.factor", "must be positive");
   }
+  if (u_max.size() != 0) {
+    require_shape(u_max, nu, 1, "controller.u_max");
+    if (!u_max.allFinite() || u_max.minCoeff() <= 0)
+      throw InvalidArgument("controller.u_max", "every entry must be positive and finite");
+  }
+  if (truth.kind == Truth::TwoBody) {
+    if (nx != 6 || nu != 3) throw InvalidArgument("model.truth", "'two-body' needs the rendezvous model (6 states, 3 inputs)");
+    if (noise.process != ProcessNoiseModel::ZohSpectralDensity)
+      throw InvalidArgument("model.truth", "'two-body' takes noise.process = 'zoh'");
+    require_positive(truth.mu, "model.mu");
+    require_positive(truth.orbit_radius, "model.orbit_radius");
+    if (!(truth.eccentricity >= 0 && truth.eccentricity < 1))
+      throw InvalidArgument("model.eccentricity", "must be in [0, 1)");
+    if (!std::isfinite(truth.inclination)) throw InvalidArgument("model.inclination", "must be finite");
+  }
   require_positive(estimator.delta, "estimator.delta");
   require_positive(estimator.model_scale, "faults.model_scale");
   const auto& n = network;

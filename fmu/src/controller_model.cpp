@@ -69,13 +69,13 @@ class ControllerModel final : public ScenarioModel {
   // With the input x_true, u depends on it directly (declared feedthrough).
   void refresh_u() {
     if (ctx_.true_state) {
-      v_.u = ctrl_->control(v_.x_true);
+      v_.u = ctrl_->command(v_.x_true);
       check_finite(v_.u, "control u");
     }
   }
 
   void outputs_after_step() {
-    v_.u = ctrl_->control(v_.x_true);
+    v_.u = ctrl_->command(v_.x_true);
     v_.x_hat = ctrl_->estimate();
     check_finite(v_.x_hat, "estimate x_hat");
     check_finite(v_.u, "control u");

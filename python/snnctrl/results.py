@@ -41,6 +41,8 @@ class SimulationResult:
         Number of neurons (0 for non-spiking methods).
     t_avg : float
         Start of the averaging window.
+    saturated_steps : int
+        Steps whose applied control was clipped to ``controller.u_max``.
     wall_seconds : float
         Wall time of the run in the core.
     """
@@ -56,6 +58,7 @@ class SimulationResult:
         for key in self.ARRAYS:
             setattr(self, key, getattr(raw, key))
         self.N = int(raw.N)
+        self.saturated_steps = int(raw.saturated_steps)
         self.wall_seconds = float(raw.wall_seconds)
         self.t_avg = float(t_avg)
 
@@ -98,6 +101,21 @@ class SimulationResult:
         """Largest share of neurons active in one step; NaN for non-spiking methods."""
         return float(np.max(self.active_fraction)) if self.N else float("nan")
 
+    @property
+    def delta_v(self):
+        """Propellant use per input axis, ``sum_k |u_k,i| dt`` (m/s for accelerations)."""
+        return np.sum(np.abs(self.u[:-1]), axis=0) * (self.t[1] - self.t[0])
+
+    @property
+    def delta_v_total(self):
+        """Total delta-v of one thruster pointing along u, ``sum_k ||u_k|| dt``."""
+        return float(np.sum(np.linalg.norm(self.u[:-1], axis=1)) * (self.t[1] - self.t[0]))
+
+    @property
+    def saturated_share(self):
+        """Share of the steps whose applied control was clipped to ``controller.u_max``."""
+        return self.saturated_steps / self.steps
+
     def summary(self):
         """Metrics as a JSON-ready dictionary.
 
@@ -106,7 +124,8 @@ class SimulationResult:
         dict
         """
         out = {"avg_abs_state": self.avg_abs_state.tolist(), "avg_abs_est_error": self.avg_abs_est_error.tolist(),
-               "wall_s": self.wall_seconds}
+               "delta_v": self.delta_v.tolist(), "delta_v_total": self.delta_v_total,
+               "saturated_share": self.saturated_share, "wall_s": self.wall_seconds}
         if self.is_spiking:
             out.update(spike_fraction=self.spike_fraction, max_active_fraction=self.max_active_fraction,
                        spike_count=self.spike_count, N=self.N)

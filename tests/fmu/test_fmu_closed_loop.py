@@ -91,3 +91,15 @@ def test_communication_step_multiple_of_dt(export):
                          substeps=2)
         assert np.all(np.isfinite(out["x"]))
         assert np.abs(out["x"][-1, 0]) < np.abs(out["x"][0, 0])
+
+
+@pytest.mark.parametrize("method", ["lqg", "snn-lqr-msif"])
+def test_two_body_truth_with_a_thrust_limit(export, method):
+    # The plant FMU integrates the nonlinear orbit; the controller FMU clips u to u_max.
+    overrides = {"model.truth": "two-body", "model.eccentricity": 0.01, "controller.u_max": [0.02, 0.02, 0.02]}
+    sc = short_scenario("rendezvous", overrides)
+    out = cosimulate(export("rendezvous", method, overrides=overrides),
+                     export("rendezvous", plant=True, overrides=overrides), sc.steps, seed=3)
+    ref = snnctrl.simulate(sc, method, seed=3)
+    assert ref.saturated_steps > 0
+    assert_matches(out, ref)

@@ -23,6 +23,7 @@ struct SimulationResult {
   Vec active_fraction;
   Eigen::VectorXi silenced_count;
   int N = 0;
+  long saturated_steps = 0;  // steps whose applied control was clipped to controller.u_max
   double wall_seconds = 0;
 };
 

@@ -19,6 +19,9 @@ class Controller {
   virtual ~Controller() = default;
   // u[k] from the controller's state; x_true is used only with Feedback::TrueState.
   virtual Vec control(const Vec& x_true) const = 0;
+  // The applied control: control() clipped to +-controller.u_max (every method, the
+  // spiking ones' decoded u included); *saturated says whether any input was clipped.
+  Vec command(const Vec& x_true, bool* saturated = nullptr) const;
   // Advance over one step: z = measurement at the end of the step, u = the control
   // applied during it, x_ref = latest desired state, k_next = index of the new step.
   virtual void update(const Vec& z, const Vec& u, const Vec& x_ref, long k_next) = 0;
@@ -43,6 +46,7 @@ class Controller {
   Vec x_ref_, x_ref_prev_;
   Feedback feedback_;
   LinearModel model_hat_;  // estimator model: model_scale * A
+  Vec u_max_;              // empty: unbounded
 };
 
 // Throws InvalidArgument("method", ...) for an unknown name.

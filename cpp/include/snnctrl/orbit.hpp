@@ -16,6 +16,10 @@ namespace snnctrl {
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 
+// Earth's J2 and equatorial radius (m), used when a scenario asks for J2.
+constexpr double kEarthJ2 = 1.08262668e-3;
+constexpr double kEarthRadius = 6378137.0;
+
 struct GravityModel {
   double mu = 0;             // m^3/s^2
   double j2 = 0;             // 0: point mass

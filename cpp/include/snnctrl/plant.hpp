@@ -1,7 +1,9 @@
 // The true system: dynamics with process noise, a sensor with noise and outliers.
 #pragma once
+#include <optional>
 #include <vector>
 
+#include "snnctrl/orbit.hpp"
 #include "snnctrl/rng.hpp"
 #include "snnctrl/state_buffer.hpp"
 #include "snnctrl/scenario.hpp"
@@ -10,7 +12,8 @@ namespace snnctrl {
 
 class Plant {
  public:
-  // Uses scenario.model (the true A, not the estimators' scaled copy), x0, noise, dt.
+  // Uses scenario.model (the true A, not the estimators' scaled copy), x0, noise, dt;
+  // with truth = two-body the nonlinear relative orbit replaces A x + B u.
   Plant(const Scenario& scenario, std::uint64_t seed);
 
   // x[k] -> x[k+1] with u held over dt.
@@ -25,8 +28,9 @@ class Plant {
     Vec x;
     long k;
     std::array<std::uint64_t, 4> process_rng, sensor_rng;
+    std::array<double, 12> orbit{};  // two-body truth: target r, v and the chaser offset
   };
-  State save() const { return {x_, k_, process_rng_.state(), sensor_rng_.state()}; }
+  State save() const;
   void restore(const State& s);
   void save(ByteWriter& w) const;
   void load(ByteReader& r);
@@ -39,6 +43,7 @@ class Plant {
   Mat Ad_, Bd_, Lq_;  // Lq_: Cholesky factor of Qd (ZOH) or of Q (RK4 stages)
   Mat Lr_;
   std::vector<double> outlier_factor_by_step_;
+  std::optional<TwoBodyRelative> orbit_;  // the nonlinear truth, when configured
   Vec x_;
   long k_ = 0;
   Rng process_rng_, sensor_rng_;

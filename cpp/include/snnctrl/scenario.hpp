@@ -71,6 +71,18 @@ struct NetworkConfig {
   Mat D, Dbar;                   // optional user-given decoders (else drawn from the seed)
 };
 
+// The true plant: the linear model, or (rendezvous) the nonlinear two-body relative
+// orbit of docs/orbit.md while estimators and controllers keep the CW model.
+enum class Truth { Linear, TwoBody };
+struct TruthConfig {
+  Truth kind = Truth::Linear;
+  double mu = 398600.0;          // km^3/s^2 (the CW model's model.mu)
+  double orbit_radius = 6771.0;  // km, the target's semi-major axis (model.orbit_radius)
+  double eccentricity = 0.0;     // target orbit, starts at periapsis
+  double inclination = 0.0;      // rad
+  bool j2 = false;               // Earth's J2 about the inertial z axis
+};
+
 struct Scenario {
   std::string name = "custom";
   LinearModel model;
@@ -86,6 +98,8 @@ struct Scenario {
   NetworkConfig network;
   Mat x_ref;  // desired state per step, nx x (steps + 1); empty means zero
   double divergence_limit = 1e8;
+  TruthConfig truth;
+  Vec u_max;  // per-input limit of the applied control (> 0); empty: unbounded
 
   // Throws InvalidArgument naming the first bad parameter.
   void validate() const;
