@@ -271,7 +271,8 @@ def compute_extras(extras, sc, result):
     ----------
     extras : dict
         ``windows`` (:func:`active_windows`, spiking runs), ``outliers`` (times:
-        :func:`outlier_response`), ``phases`` (``bounds``, ``fractions``: :func:`phase_rates`, spiking runs).
+        :func:`outlier_response`), ``phases`` (``bounds``, ``fractions``: :func:`phase_rates`, spiking runs),
+        ``orbit`` (``within_m``: :func:`propulsion`).
     sc : Scenario
     result : SimulationResult
     """
@@ -283,4 +284,28 @@ def compute_extras(extras, sc, result):
     if "phases" in extras and result.is_spiking:
         ph = extras["phases"]
         out["phases"] = phase_rates(result, sc, ph["bounds"], ph["fractions"])
+    if "orbit" in extras:
+        out["orbit"] = propulsion(result, extras["orbit"]["within_m"])
     return out
+
+
+def propulsion(result, within_m):
+    """Delta-v, saturation and settling of a rendezvous run.
+
+    Parameters
+    ----------
+    result : SimulationResult
+    within_m : float
+        Distance (m) the chaser must stay within from some time on.
+
+    Returns
+    -------
+    dict
+        ``delta_v`` (per axis), ``delta_v_total`` (m/s), ``saturated_share``,
+        ``t_within`` (s: from then on ``|position| <= within_m`` to the end; None if never).
+    """
+    dist = np.linalg.norm(result.x[:, :3], axis=1)
+    outside = np.nonzero(dist > within_m)[0]
+    k = 0 if outside.size == 0 else int(outside[-1]) + 1
+    return {"delta_v": result.delta_v.tolist(), "delta_v_total": result.delta_v_total,
+            "saturated_share": result.saturated_share, "t_within": float(result.t[k]) if k <= result.steps else None}
