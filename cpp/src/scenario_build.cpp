@@ -60,17 +60,6 @@ std::string text(const ConfigValue& v, const std::string& key) {
   return v.as_string();
 }
 
-template <class E>
-E choice(const ConfigValue& v, const std::string& key, const EnumTable<E>& table) {
-  E out{};
-  if (!v.is(Kind::String) || !enum_from_name(table, v.as_string(), out)) {
-    std::string names;
-    for (const auto& n : enum_names(table)) names += (names.empty() ? "" : ", ") + n;
-    throw InvalidArgument(key, describe(v) + " is not one of " + names);
-  }
-  return out;
-}
-
 std::string shape_text(long r, long c) { return "(" + std::to_string(r) + ", " + std::to_string(c) + ")"; }
 
 // A number (ndim 0), a list of numbers (1) or a list of equally long lists (2), as
@@ -285,15 +274,34 @@ ConfigValue complete_items(const ConfigValue& v, const FieldInfo& f) {
   return out;
 }
 
+// Every plain scalar row (one with a member): read, type-checked and converted from the
+// table alone.
+void scalar_rows(const ConfigValue& c, Scenario& s) {
+  for (const auto& f : scenario_fields()) {
+    const ScalarMember& m = f.member;
+    if (!m) continue;
+    const std::string key = f.dotted();
+    const ConfigValue& v = f.section.empty() ? *c.find(f.key) : *c.find(f.section)->find(f.key);
+    if (m.real)
+      m.real(s) = number(v, key);
+    else if (m.integer)
+      m.integer(s) = int32(v, key);
+    else if (m.flag)
+      m.flag(s) = flag(v, key);
+    else if (!v.is(Kind::String) || !m.set_name(s, v.as_string())) {
+      std::string names;
+      for (const auto& n : f.choices) names += (names.empty() ? "" : ", ") + n;
+      throw InvalidArgument(key, describe(v) + " is not one of " + names);
+    }
+  }
+}
+
 }  // namespace
 
 Scenario scenario_from_config(const ConfigValue& raw) {
   const ConfigValue c = complete_config(raw);
   auto get = [&c](const char* section, const char* key) -> const ConfigValue& {
     return *c.find(section)->find(key);
-  };
-  auto num = [&](const char* section, const char* key) {
-    return number(get(section, key), std::string(section) + "." + key);
   };
   Scenario s;
   {  // the core keeps the first word (its text form is one line per field)
@@ -307,44 +315,18 @@ Scenario scenario_from_config(const ConfigValue& raw) {
   s.dt = positive(get("simulation", "dt"), "simulation.dt");
   const double t_final = positive(get("simulation", "t_final"), "simulation.t_final");
   s.steps = round_half_even(t_final / s.dt, "simulation.t_final");
-  s.t_avg = num("simulation", "t_avg");
+  scalar_rows(c, s);  // the rows below have shape rules or cross-field logic
   s.x0 = vector(get("simulation", "x0"), "simulation.x0", nx);
   const ConfigValue& xhat0 = get("simulation", "xhat0");
   s.xhat0 = xhat0.is_null() ? s.x0 : vector(xhat0, "simulation.xhat0", nx);
   s.P0 = square_matrix(get("simulation", "P0"), "simulation.P0", nx);
   s.Qc = square_matrix(get("controller", "Qc"), "controller.Qc", nx);
   s.Rc = square_matrix(get("controller", "Rc"), "controller.Rc", nu);
-  s.feedback = choice(get("controller", "feedback"), "controller.feedback", kFeedbackNames);
   s.noise.Q = square_matrix(get("noise", "Q"), "noise.Q", nx);
   s.noise.R = square_matrix(get("noise", "R"), "noise.R", nz);
-  s.noise.process = choice(get("noise", "process"), "noise.process", kProcessNames);
-  auto& e = s.estimator;
-  e.time = choice(get("estimator", "time"), "estimator.time", kTimeNames);
-  e.integrator = choice(get("estimator", "integrator"), "estimator.integrator", kIntegratorNames);
-  e.measurement_density =
-      choice(get("estimator", "measurement_density"), "estimator.measurement_density", kDensityNames);
-  e.msif_covariance = choice(get("estimator", "covariance"), "estimator.covariance", kCovarianceNames);
-  e.delta = num("estimator", "delta");
-  e.sat_first_channel_only = flag(get("estimator", "sat_first_channel_only"), "estimator.sat_first_channel_only");
-  e.noisy_prediction = flag(get("estimator", "noisy_prediction"), "estimator.noisy_prediction");
-  e.model_scale = num("faults", "model_scale");
   auto& n = s.network;
-  n.N = int32(get("network", "N"), "network.N");
-  n.lam = num("network", "lambda");
-  n.mu = num("network", "mu");
-  n.nu = num("network", "nu");
-  n.D_scale = num("network", "D_scale");
-  n.Dbar_scale = num("network", "Dbar_scale");
-  n.voltage_noise = num("network", "voltage_noise");
-  n.spike_mode = choice(get("network", "spike_mode"), "network.spike_mode", kSpikeModeNames);
-  n.fast_weights = choice(get("network", "fast_weights"), "network.fast_weights", kFastWeightsNames);
-  n.threshold_divisor = num("network", "threshold_divisor");
-  n.initial_rates = choice(get("network", "initial_rates"), "network.initial_rates", kInitialRatesNames);
-  n.leak = choice(get("network", "leak"), "network.leak", kLeakNames);
-  n.max_spikes_per_step = int32(get("network", "max_spikes_per_step"), "network.max_spikes_per_step");
   const ConfigValue& scale = get("network", "state_scale");
   if (!scale.is_null()) n.state_scale = vector(scale, "network.state_scale", nx);
-  n.normalize_columns = flag(get("network", "normalize_columns"), "network.normalize_columns");
   for (const char* key : {"D", "Dbar"}) {
     const ConfigValue& d = get("network", key);
     if (d.is_null()) continue;
@@ -354,7 +336,6 @@ Scenario scenario_from_config(const ConfigValue& raw) {
     (std::string(key) == "D" ? n.D : n.Dbar) = m;
   }
   s.x_ref = reference_of(*c.find("reference"), nx, s.steps, s.dt);
-  s.divergence_limit = num("simulation", "divergence_limit");
   s.noise.outliers = outliers_of(complete_items(get("faults", "outliers"), *find_field("faults", "outliers")));
   n.silencing = silencing_of(complete_items(get("faults", "silencing"), *find_field("faults", "silencing")));
   s.validate();

@@ -1,6 +1,6 @@
 #include "snnctrl/scenario_io.hpp"
 
-#include "snnctrl/scenario_enums.hpp"
+#include "snnctrl/scenario_schema.hpp"
 
 #include <cstdio>
 #include <map>
@@ -35,10 +35,17 @@ struct Writer {
     Mat m = v;
     (*this)(key, m);
   }
-  template <class E>
-  void operator()(const char* key, E& e, const EnumTable<E>& table) {
-    for (const auto& p : table)
-      if (p.first == e) out << key << ' ' << p.second << '\n';
+  // A plain scalar row of the field table, under its dotted name.
+  void operator()(const FieldInfo& f, Scenario& s) {
+    const std::string key = f.dotted();
+    const ScalarMember& m = f.member;
+    if (m.real) (*this)(key.c_str(), m.real(s));
+    else if (m.integer) (*this)(key.c_str(), m.integer(s));
+    else if (m.flag) (*this)(key.c_str(), m.flag(s));
+    else {
+      const std::string name = m.get_name(s);
+      if (!name.empty()) out << key << ' ' << name << '\n';
+    }
   }
 };
 
@@ -82,13 +89,21 @@ struct Reader {
     (*this)(key, m);
     v = m.size() ? Vec(Eigen::Map<Vec>(m.data(), m.size())) : Vec();
   }
-  template <class E>
-  void operator()(const char* key, E& e, const EnumTable<E>& table) {
-    const std::string& s = get(key).at(0);
-    if (!enum_from_name(table, s, e)) throw InvalidArgument(key, "unknown value '" + s + "'");
+  void operator()(const FieldInfo& f, Scenario& s) {
+    const std::string key = f.dotted();
+    const ScalarMember& m = f.member;
+    if (m.real) (*this)(key.c_str(), m.real(s));
+    else if (m.integer) (*this)(key.c_str(), m.integer(s));
+    else if (m.flag) (*this)(key.c_str(), m.flag(s));
+    else {
+      const std::string& name = get(key.c_str()).at(0);
+      if (!m.set_name(s, name)) throw InvalidArgument(key, "unknown value '" + name + "'");
+    }
   }
 };
 
+// The fields with their own form (matrices, vectors, the model, steps) one by one, then
+// the plain scalar rows from the table.
 template <class V>
 void visit_fields(V& v, Scenario& s, Mat& A, Mat& B, Mat& C) {
   v("name", s.name);
@@ -97,45 +112,21 @@ void visit_fields(V& v, Scenario& s, Mat& A, Mat& B, Mat& C) {
   v("C", C);
   v("dt", s.dt);
   v("steps", s.steps);
-  v("t_avg", s.t_avg);
   v("x0", s.x0);
   v("xhat0", s.xhat0);
   v("P0", s.P0);
   v("Qc", s.Qc);
   v("Rc", s.Rc);
-  v("feedback", s.feedback, kFeedbackNames);
   v("Q", s.noise.Q);
   v("R", s.noise.R);
-  v("process_noise", s.noise.process, kProcessNames);
-  auto& e = s.estimator;
-  v("estimator.time", e.time, kTimeNames);
-  v("estimator.integrator", e.integrator, kIntegratorNames);
-  v("estimator.measurement_density", e.measurement_density, kDensityNames);
-  v("estimator.covariance", e.msif_covariance, kCovarianceNames);
-  v("estimator.delta", e.delta);
-  v("estimator.sat_first_channel_only", e.sat_first_channel_only);
-  v("estimator.noisy_prediction", e.noisy_prediction);
-  v("estimator.model_scale", e.model_scale);
   auto& n = s.network;
-  v("network.N", n.N);
-  v("network.lambda", n.lam);
-  v("network.mu", n.mu);
-  v("network.nu", n.nu);
-  v("network.D_scale", n.D_scale);
-  v("network.Dbar_scale", n.Dbar_scale);
-  v("network.voltage_noise", n.voltage_noise);
-  v("network.spike_mode", n.spike_mode, kSpikeModeNames);
-  v("network.fast_weights", n.fast_weights, kFastWeightsNames);
-  v("network.threshold_divisor", n.threshold_divisor);
-  v("network.initial_rates", n.initial_rates, kInitialRatesNames);
-  v("network.leak", n.leak, kLeakNames);
-  v("network.max_spikes_per_step", n.max_spikes_per_step);
   v("network.state_scale", n.state_scale);
-  v("network.normalize_columns", n.normalize_columns);
   v("network.D", n.D);
   v("network.Dbar", n.Dbar);
   v("x_ref", s.x_ref);
-  v("divergence_limit", s.divergence_limit);
+  // Every plain scalar row of the field table (scenario_schema.cpp), under section.key.
+  for (const auto& f : scenario_fields())
+    if (f.member) v(f, s);
 }
 
 // Lists (outliers, silencing) as flat matrices: one column per event.

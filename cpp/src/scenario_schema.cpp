@@ -43,6 +43,46 @@ FieldInfo choice(const char* section, const char* key, const EnumTable<E>& table
   return f;
 }
 
+// Plain scalar rows: the row names the member it fills (an accessor lambda), and the
+// loader and the text form handle it from the table.
+using RealRef = double& (*)(Scenario&);
+using IntRef = int& (*)(Scenario&);
+using BoolRef = bool& (*)(Scenario&);
+
+FieldInfo real(const char* section, const char* key, double def, RealRef m, const char* doc) {
+  FieldInfo f = field(section, key, T::Float, CV::real(def), doc);
+  f.member.real = m;
+  return f;
+}
+
+FieldInfo integer(const char* section, const char* key, long def, IntRef m, const char* doc) {
+  FieldInfo f = field(section, key, T::Int, CV::integer(def), doc);
+  f.member.integer = m;
+  return f;
+}
+
+FieldInfo flag(const char* section, const char* key, bool def, BoolRef m, const char* doc) {
+  FieldInfo f = field(section, key, T::Bool, CV::boolean(def), doc);
+  f.member.flag = m;
+  return f;
+}
+
+// An enum row: the default is the table's first name.
+template <class E, class F>
+FieldInfo choice(const char* section, const char* key, const EnumTable<E>& table, F accessor, const char* doc) {
+  FieldInfo f = choice(section, key, table, doc);
+  E& (*m)(Scenario&) = accessor;
+  const EnumTable<E>* names = &table;
+  f.member.get_name = [m, names](const Scenario& s) {
+    const E e = m(const_cast<Scenario&>(s));
+    for (const auto& p : *names)
+      if (p.first == e) return std::string(p.second);
+    return std::string();
+  };
+  f.member.set_name = [m, names](Scenario& s, const std::string& name) { return enum_from_name(*names, name, m(s)); };
+  return f;
+}
+
 FieldInfo tables(const char* section, const char* key, const char* doc, std::vector<FieldInfo> items) {
   FieldInfo f = field(section, key, T::Tables, CV::list(), doc);
   f.items = std::move(items);
@@ -68,59 +108,71 @@ std::vector<FieldInfo> make_fields() {
             "-"),
       required("simulation", "dt", T::Float, "step (s), > 0"),
       required("simulation", "t_final", T::Float, "horizon (s); steps = round(t_final / dt), ties to even"),
-      field("simulation", "t_avg", T::Float, CV::real(0.0), "averaged errors use t >= t_avg"),
+      real("simulation", "t_avg", 0.0, [](Scenario& s) -> double& { return s.t_avg; },
+           "averaged errors use t >= t_avg"),
       required("simulation", "x0", T::Vector, "true initial state", "nx"),
       field("simulation", "xhat0", T::Vector, none, "initial estimate (and encoded initial rates)", "nx", "x0"),
       required("simulation", "P0", T::Matrix, "initial estimator covariance", "nx x nx"),
-      field("simulation", "divergence_limit", T::Float, CV::real(1e8),
-            "a run stops with `SimulationDiverged` when any \\|x\\| exceeds this times max(1, \\|x0\\|)"),
+      real("simulation", "divergence_limit", 1e8, [](Scenario& s) -> double& { return s.divergence_limit; },
+           "a run stops with `SimulationDiverged` when any \\|x\\| exceeds this times max(1, \\|x0\\|)"),
       required("noise", "Q", T::Matrix, "process noise spectral density (state^2/s)", "nx x nx"),
       required("noise", "R", T::Matrix, "sensor noise covariance of one sample", "nz x nz"),
-      choice("noise", "process", kProcessNames,
+      choice("noise", "process", kProcessNames, [](Scenario& s) -> ProcessNoiseModel& { return s.noise.process; },
              "`zoh`: exact discretisation of the density; `paper-code-rk4`: RK4 with a draw per stage "
              "(published code)"),
       required("controller", "Qc", T::Matrix, "LQR state weight", "nx x nx"),
       required("controller", "Rc", T::Matrix, "LQR input weight", "nu x nu"),
-      choice("controller", "feedback", kFeedbackNames,
+      choice("controller", "feedback", kFeedbackNames, [](Scenario& s) -> Feedback& { return s.feedback; },
              "`true-state`: the non-spiking methods feed the true state to the LQR (published code)"),
-      choice("estimator", "time", kTimeNames, "`discrete`: discrete Kalman / MSIF (non-spiking methods only)"),
+      choice("estimator", "time", kTimeNames, [](Scenario& s) -> FilterTime& { return s.estimator.time; },
+             "`discrete`: discrete Kalman / MSIF (non-spiking methods only)"),
       choice("estimator", "integrator", kIntegratorNames,
+             [](Scenario& s) -> FilterIntegrator& { return s.estimator.integrator; },
              "`paper-code-rk4`: RK4 with frozen innovation, RK4 Riccati; also makes the network use the paper's "
              "continuous weights"),
       choice("estimator", "measurement_density", kDensityNames,
+             [](Scenario& s) -> MeasurementDensity& { return s.estimator.measurement_density; },
              "density of the sampled noise for the continuous filter; `R` as in the code"),
       choice("estimator", "covariance", kCovarianceNames,
+             [](Scenario& s) -> MsifCovariance& { return s.estimator.msif_covariance; },
              "MSIF propagates its own error covariance; `kalman`: the Kalman-Bucy Riccati ODE (Eq. 15)"),
-      field("estimator", "delta", T::Float, CV::real(0.005), "MSIF/SIF boundary layer, > 0"),
-      field("estimator", "sat_first_channel_only", T::Bool, CV::boolean(false),
-            "published case-2 bug (only channel 1 clipped)"),
-      field("estimator", "noisy_prediction", T::Bool, CV::boolean(false),
-            "published code's noisy predicted measurement"),
-      field("network", "N", T::Int, CV::integer(250), "neurons, integer >= 1"),
-      field("network", "lambda", T::Float, CV::real(0.01), "leak of voltages and rates (1/s), > 0"),
-      field("network", "mu", T::Float, CV::real(0.005), "quadratic rate cost, >= 0"),
-      field("network", "nu", T::Float, CV::real(0.005), "L1 rate cost, >= 0"),
-      field("network", "D_scale", T::Float, CV::real(0.25), "standard deviation of the Gaussian decoder D"),
-      field("network", "Dbar_scale", T::Float, CV::real(1.0 / 300.0),
-            "standard deviation of the Gaussian decoder Dbar"),
-      field("network", "voltage_noise", T::Float, CV::real(0.0),
-            "density of the voltage noise eta (paper-code: std per RK4 stage)"),
-      choice("network", "spike_mode", kSpikeModeNames, "`paper-code`: held unit pulses, RK4"),
+      real("estimator", "delta", 0.005, [](Scenario& s) -> double& { return s.estimator.delta; }, "MSIF/SIF boundary layer, > 0"),
+      flag("estimator", "sat_first_channel_only", false,
+           [](Scenario& s) -> bool& { return s.estimator.sat_first_channel_only; },
+           "published case-2 bug (only channel 1 clipped)"),
+      flag("estimator", "noisy_prediction", false, [](Scenario& s) -> bool& { return s.estimator.noisy_prediction; },
+           "published code's noisy predicted measurement"),
+      integer("network", "N", 250, [](Scenario& s) -> int& { return s.network.N; }, "neurons, integer >= 1"),
+      real("network", "lambda", 0.01, [](Scenario& s) -> double& { return s.network.lam; }, "leak of voltages and rates (1/s), > 0"),
+      real("network", "mu", 0.005, [](Scenario& s) -> double& { return s.network.mu; }, "quadratic rate cost, >= 0"),
+      real("network", "nu", 0.005, [](Scenario& s) -> double& { return s.network.nu; }, "L1 rate cost, >= 0"),
+      real("network", "D_scale", 0.25, [](Scenario& s) -> double& { return s.network.D_scale; }, "standard deviation of the Gaussian decoder D"),
+      real("network", "Dbar_scale", 1.0 / 300.0, [](Scenario& s) -> double& { return s.network.Dbar_scale; },
+           "standard deviation of the Gaussian decoder Dbar"),
+      real("network", "voltage_noise", 0.0, [](Scenario& s) -> double& { return s.network.voltage_noise; },
+           "density of the voltage noise eta (paper-code: std per RK4 stage)"),
+      choice("network", "spike_mode", kSpikeModeNames, [](Scenario& s) -> SpikeMode& { return s.network.spike_mode; },
+             "`paper-code`: held unit pulses, RK4"),
       choice("network", "fast_weights", kFastWeightsNames,
+             [](Scenario& s) -> FastWeights& { return s.network.fast_weights; },
              "`paper-code`: net fast weight -(D^T D + Dbar^T Dbar), thresholds from D"),
-      field("network", "threshold_divisor", T::Float, CV::real(2.0), "Eq. (7) divides by 2; the case-1 code by 6"),
-      choice("network", "initial_rates", kInitialRatesNames, "`pinv-D`: r0 = pinv(D) x0"),
-      choice("network", "leak", kLeakNames, "`compensated`: voltages without the leak's loss (improved design)"),
-      field("network", "max_spikes_per_step", T::Int, CV::integer(0),
-            "runaway guard (0: 4 N + 100): more spikes in one step stop the run with an error"),
+      real("network", "threshold_divisor", 2.0, [](Scenario& s) -> double& { return s.network.threshold_divisor; },
+           "Eq. (7) divides by 2; the case-1 code by 6"),
+      choice("network", "initial_rates", kInitialRatesNames,
+             [](Scenario& s) -> InitialRates& { return s.network.initial_rates; }, "`pinv-D`: r0 = pinv(D) x0"),
+      choice("network", "leak", kLeakNames, [](Scenario& s) -> VoltageLeak& { return s.network.leak; },
+             "`compensated`: voltages without the leak's loss (improved design)"),
+      integer("network", "max_spikes_per_step", 0, [](Scenario& s) -> int& { return s.network.max_spikes_per_step; },
+              "runaway guard (0: 4 N + 100): more spikes in one step stop the run with an error"),
       field("network", "state_scale", T::Vector, none, "network coordinates x / scale (improved design)", "nx",
             "none"),
-      field("network", "normalize_columns", T::Bool, CV::boolean(false), "decoder columns scaled to norm D_scale"),
+      flag("network", "normalize_columns", false, [](Scenario& s) -> bool& { return s.network.normalize_columns; },
+           "decoder columns scaled to norm D_scale"),
       field("network", "D", T::Matrix, none, "explicit decoder instead of a random one; a flat list is one row",
             "nx x N", "-"),
       field("network", "Dbar", T::Matrix, none, "explicit decoder Dbar; a flat list is one row", "nx x N", "-"),
-      field("faults", "model_scale", T::Float, CV::real(1.0),
-            "estimators and network use model_scale * A (model uncertainty)"),
+      real("faults", "model_scale", 1.0, [](Scenario& s) -> double& { return s.estimator.model_scale; },
+           "estimators and network use model_scale * A (model uncertainty)"),
       tables("faults", "outliers", "`[{t = 3.0, factor = 500.0}, ...]`: sensor noise times factor at that sample",
              {required("", "t", T::Float, "time of the sample (s)"),
               required("", "factor", T::Float, "sensor noise factor, > 0")}),

@@ -2,6 +2,8 @@
 // the reference trajectory, and the text form of a loaded scenario.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "snnctrl/scenario_io.hpp"
 #include "snnctrl/scenario_schema.hpp"
 
@@ -115,4 +117,61 @@ TEST(ScenarioSchema, TableCoversEverySection) {
     EXPECT_FALSE(f.doc.empty()) << f.dotted();
     if (f.type == FieldType::Enum) EXPECT_FALSE(f.choices.empty()) << f.dotted();
   }
+}
+
+// Every plain scalar row of the table names its Scenario member; the loader fills it and
+// the text form carries it: a non-default value survives to_text / from_text exactly.
+TEST(ScenarioSchema, EveryScalarRowHasAMemberAndRoundTrips) {
+  // The scalar rows with their own rules (the model, the steps, the name).
+  const std::vector<std::string> special = {"name",       "description",         "model.kind",
+                                            "model.variant", "model.mu",         "model.orbit_radius",
+                                            "simulation.dt", "simulation.t_final"};
+  int checked = 0;
+  for (const auto& f : scenario_fields()) {
+    const bool scalar =
+        f.type == FieldType::Float || f.type == FieldType::Int || f.type == FieldType::Bool ||
+        f.type == FieldType::Enum || f.type == FieldType::String;
+    if (!scalar) {
+      EXPECT_FALSE(static_cast<bool>(f.member)) << f.dotted();
+      continue;
+    }
+    if (std::find(special.begin(), special.end(), f.dotted()) != special.end()) continue;
+    ASSERT_TRUE(static_cast<bool>(f.member)) << f.dotted() << ": a scalar row without a member";
+    const ScalarMember& m = f.member;
+    EXPECT_EQ(static_cast<bool>(m.real), f.type == FieldType::Float) << f.dotted();
+    EXPECT_EQ(static_cast<bool>(m.integer), f.type == FieldType::Int) << f.dotted();
+    EXPECT_EQ(static_cast<bool>(m.flag), f.type == FieldType::Bool) << f.dotted();
+    EXPECT_EQ(static_cast<bool>(m.get_name), f.type == FieldType::Enum) << f.dotted();
+    // A non-default value through the loader (the row's member is what it fills) ...
+    CV v;
+    if (f.type == FieldType::Float) v = CV::real(f.default_value.as_number() * 1.1 + 0.1234567890123);
+    if (f.type == FieldType::Int) v = CV::integer(f.default_value.as_int() + 7);
+    if (f.type == FieldType::Bool) v = CV::boolean(!f.default_value.as_bool());
+    if (f.type == FieldType::Enum) v = CV::string(f.choices.back());
+    ASSERT_NE(f.choices.size(), 1u) << f.dotted();
+    Scenario s = scenario_from_config(with(workbench(), f.section, f.key, v));
+    if (m.real) EXPECT_EQ(m.real(s), v.as_number()) << f.dotted();
+    if (m.integer) EXPECT_EQ(m.integer(s), v.as_int()) << f.dotted();
+    if (m.flag) EXPECT_EQ(m.flag(s), v.as_bool()) << f.dotted();
+    if (m.get_name) EXPECT_EQ(m.get_name(s), v.as_string()) << f.dotted();
+    const Scenario base = scenario_from_config(workbench());
+    EXPECT_NE(scenario_to_text(s), scenario_to_text(base)) << f.dotted();
+    // ... and through the text form, exactly.
+    const std::string text = scenario_to_text(s);
+    Scenario back = scenario_from_text(text);
+    if (m.real) EXPECT_EQ(m.real(back), m.real(s)) << f.dotted();
+    if (m.integer) EXPECT_EQ(m.integer(back), m.integer(s)) << f.dotted();
+    if (m.flag) EXPECT_EQ(m.flag(back), m.flag(s)) << f.dotted();
+    if (m.get_name) EXPECT_EQ(m.get_name(back), m.get_name(s)) << f.dotted();
+    EXPECT_EQ(scenario_to_text(back), text) << f.dotted();
+    // Setting the member directly (as the FMU's reader does) reads back the same way.
+    Scenario direct = base;
+    if (m.real) m.real(direct) = v.as_number();
+    if (m.integer) m.integer(direct) = static_cast<int>(v.as_int());
+    if (m.flag) m.flag(direct) = v.as_bool();
+    if (m.set_name) EXPECT_TRUE(m.set_name(direct, v.as_string())) << f.dotted();
+    EXPECT_EQ(scenario_to_text(direct), text) << f.dotted();
+    ++checked;
+  }
+  EXPECT_GE(checked, 25);
 }

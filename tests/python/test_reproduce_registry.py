@@ -117,7 +117,8 @@ def test_every_experiment_renders_from_its_summary(sweep, tmp_path):
 def test_phase_counts_come_from_the_core_record():
     # 0.125 of 500 neurons is 62.5: the core rounds it away from zero (63), Python's round to 62.
     sc = snnctrl.load_scenario("workbench").with_overrides(
-        {"network.N": 500, "simulation.t_final": 1.0, "faults.silencing": [{"t": 0.5, "fraction": 0.125}]})
+        {"network.N": 500, "simulation.t_final": 1.0, "simulation.t_avg": 0.0,
+         "faults.silencing": [{"t": 0.5, "fraction": 0.125}]})
     r = snnctrl.simulate(sc, "snn-lqr-msif", seed=0)
     phases = phase_rates(r, sc, [0.0, 0.5, 1.0], [0.0, 0.125])
     assert [p["n_active"] for p in phases] == [500, 437] and sc.silenced_counts() == [63]

@@ -2,6 +2,7 @@
 // one-line doc) and the loader that turns a value tree (a TOML file as a Python dict,
 // say) into a validated Scenario. docs/scenarios.md is generated from this table.
 #pragma once
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,18 @@
 namespace snnctrl {
 
 enum class FieldType { Float, Int, Bool, String, Enum, Vector, Matrix, Tables };
+
+// The Scenario member a plain scalar row fills (Float, Int, Bool, Enum). The loader
+// (scenario_build.cpp) and the text form (scenario_io.cpp) handle every row that has one
+// from the table; rows without one (shape rules, cross-field logic) have their own code.
+struct ScalarMember {
+  std::function<double&(Scenario&)> real;                      // Float
+  std::function<int&(Scenario&)> integer;                      // Int
+  std::function<bool&(Scenario&)> flag;                        // Bool
+  std::function<std::string(const Scenario&)> get_name;        // Enum: the value's name
+  std::function<bool(Scenario&, const std::string&)> set_name;  // Enum: false on an unknown name
+  explicit operator bool() const { return real || integer || flag || (get_name && set_name); }
+};
 
 struct FieldInfo {
   std::string section;   // "" for the top-level keys
@@ -23,6 +36,7 @@ struct FieldInfo {
   std::string default_doc;            // what a null default means, e.g. "x0"
   std::string doc;
   std::vector<FieldInfo> items;       // Tables only: the keys of one table of the list
+  ScalarMember member;                // plain scalar rows only (else empty)
 
   std::string dotted() const { return section.empty() ? key : section + "." + key; }
 };
