@@ -25,7 +25,8 @@ Plant::Plant(const Scenario& s, std::uint64_t seed)
   if (s.truth.kind == Truth::TwoBody) {
     // Scenario units are km; the orbit works in metres, like the relative state.
     GravityModel g{s.truth.mu * 1e9, s.truth.j2 ? kEarthJ2 : 0.0, s.truth.j2 ? kEarthRadius : 0.0};
-    orbit_.emplace(g, orbit_at_periapsis(g.mu, s.truth.orbit_radius * 1e3, s.truth.eccentricity, s.truth.inclination),
+    orbit_.emplace(g, orbit_at_periapsis(g.mu, s.truth.orbit_radius * 1e3, s.truth.eccentricity,
+                                       s.truth.inclination_deg * M_PI / 180),
                    s.x0);
   }
   outlier_factor_by_step_.assign(s.steps + 1, 1.0);

@@ -45,7 +45,7 @@ void Scenario::validate() const {
     require_positive(truth.orbit_radius, "model.orbit_radius");
     if (!(truth.eccentricity >= 0 && truth.eccentricity < 1))
       throw InvalidArgument("model.eccentricity", "must be in [0, 1)");
-    if (!std::isfinite(truth.inclination)) throw InvalidArgument("model.inclination", "must be finite");
+    if (!std::isfinite(truth.inclination_deg)) throw InvalidArgument("model.inclination", "must be finite");
   }
   require_positive(estimator.delta, "estimator.delta");
   require_positive(estimator.model_scale, "faults.model_scale");

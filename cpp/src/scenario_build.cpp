@@ -325,6 +325,8 @@ Scenario scenario_from_config(const ConfigValue& raw) {
   s.noise.Q = square_matrix(get("noise", "Q"), "noise.Q", nx);
   s.noise.R = square_matrix(get("noise", "R"), "noise.R", nz);
   auto& n = s.network;
+  const ConfigValue& u_max = get("controller", "u_max");
+  if (!u_max.is_null()) s.u_max = vector(u_max, "controller.u_max", nu);
   const ConfigValue& scale = get("network", "state_scale");
   if (!scale.is_null()) n.state_scale = vector(scale, "network.state_scale", nx);
   for (const char* key : {"D", "Dbar"}) {

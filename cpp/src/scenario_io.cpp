@@ -120,6 +120,7 @@ void visit_fields(V& v, Scenario& s, Mat& A, Mat& B, Mat& C) {
   v("Q", s.noise.Q);
   v("R", s.noise.R);
   auto& n = s.network;
+  v("controller.u_max", s.u_max);
   v("network.state_scale", n.state_scale);
   v("network.D", n.D);
   v("network.Dbar", n.Dbar);

@@ -44,6 +44,14 @@ CV with(CV c, const std::string& section, const std::string& key, CV v) {
   return c;
 }
 
+CV rendezvous() {
+  CV c = with(workbench(), "model", "kind", CV::string("clohessy-wiltshire"));
+  c = with(c, "simulation", "x0", nums({70, 30, -5, 0, 0, 0}));
+  c = with(c, "simulation", "P0", CV::real(1e-4));
+  return with(c, "noise", "R", CV::real(0.01));
+}
+
+
 }  // namespace
 
 TEST(ScenarioSchema, DefaultsAndDerivedFields) {
@@ -123,8 +131,7 @@ TEST(ScenarioSchema, TableCoversEverySection) {
 // the text form carries it: a non-default value survives to_text / from_text exactly.
 TEST(ScenarioSchema, EveryScalarRowHasAMemberAndRoundTrips) {
   // The scalar rows with their own rules (the model, the steps, the name).
-  const std::vector<std::string> special = {"name",       "description",         "model.kind",
-                                            "model.variant", "model.mu",         "model.orbit_radius",
+  const std::vector<std::string> special = {"name", "description", "model.kind", "model.variant",
                                             "simulation.dt", "simulation.t_final"};
   int checked = 0;
   for (const auto& f : scenario_fields()) {
@@ -149,12 +156,14 @@ TEST(ScenarioSchema, EveryScalarRowHasAMemberAndRoundTrips) {
     if (f.type == FieldType::Bool) v = CV::boolean(!f.default_value.as_bool());
     if (f.type == FieldType::Enum) v = CV::string(f.choices.back());
     ASSERT_NE(f.choices.size(), 1u) << f.dotted();
-    Scenario s = scenario_from_config(with(workbench(), f.section, f.key, v));
+    // The truth rows need the rendezvous model (validate() says so on the workbench).
+    const CV base_config = f.section == "model" ? rendezvous() : workbench();
+    Scenario s = scenario_from_config(with(base_config, f.section, f.key, v));
     if (m.real) EXPECT_EQ(m.real(s), v.as_number()) << f.dotted();
     if (m.integer) EXPECT_EQ(m.integer(s), v.as_int()) << f.dotted();
     if (m.flag) EXPECT_EQ(m.flag(s), v.as_bool()) << f.dotted();
     if (m.get_name) EXPECT_EQ(m.get_name(s), v.as_string()) << f.dotted();
-    const Scenario base = scenario_from_config(workbench());
+    const Scenario base = scenario_from_config(base_config);
     EXPECT_NE(scenario_to_text(s), scenario_to_text(base)) << f.dotted();
     // ... and through the text form, exactly.
     const std::string text = scenario_to_text(s);

@@ -79,7 +79,7 @@ struct TruthConfig {
   double mu = 398600.0;          // km^3/s^2 (the CW model's model.mu)
   double orbit_radius = 6771.0;  // km, the target's semi-major axis (model.orbit_radius)
   double eccentricity = 0.0;     // target orbit, starts at periapsis
-  double inclination = 0.0;      // rad
+  double inclination_deg = 0.0;  // target orbit inclination (degrees)
   bool j2 = false;               // Earth's J2 about the inertial z axis
 };
 

@@ -18,6 +18,7 @@ inline const EnumTable<CwVariant> kCwVariantNames = {{CwVariant::Corrected, "cor
                                                      {CwVariant::PaperCode, "paper-code"}};
 inline const EnumTable<ProcessNoiseModel> kProcessNames = {{ProcessNoiseModel::ZohSpectralDensity, "zoh"},
                                                            {ProcessNoiseModel::PaperCodeRk4, "paper-code-rk4"}};
+inline const EnumTable<Truth> kTruthNames = {{Truth::Linear, "linear"}, {Truth::TwoBody, "two-body"}};
 inline const EnumTable<FilterTime> kTimeNames = {{FilterTime::Continuous, "continuous"},
                                                  {FilterTime::Discrete, "discrete"}};
 inline const EnumTable<FilterIntegrator> kIntegratorNames = {{FilterIntegrator::Exact, "exact"},

@@ -25,10 +25,12 @@ ECCENTRICITIES = (0.0, 0.01)
 #: Thrust limit per axis (m/s^2): 0.05 binds at 1 km (the LQR asks for about 0.2 m/s^2 there).
 U_MAX = 0.05
 WITHIN_M = 1.0
+#: Horizon and averaging start (s): from 10 km the unconstrained LQR needs about 540 s to stay within 1 m.
+T_FINAL, T_AVG = 900.0, 700.0
 
 
 def _x0(d):
-    """The preset's initial direction (70, 30, -5 m) scaled to ``d`` metres, at rest."""
+    """The preset's initial direction (70, 30, -5 m) scaled to ``d`` metres, at rest (and known: xhat0 = x0)."""
     p = np.array([70.0, 30.0, -5.0])
     return (d * p / np.linalg.norm(p)).tolist() + [0.0, 0.0, 0.0]
 
@@ -52,7 +54,8 @@ def specs(seeds, cases, families):
             continue
         for d in SEPARATIONS_M:
             for truth, e, limited in _grid():
-                ov = {"simulation.x0": _x0(d), "model.truth": truth}
+                ov = {"simulation.x0": _x0(d), "simulation.xhat0": _x0(d), "model.truth": truth,
+                      "simulation.t_final": T_FINAL, "simulation.t_avg": T_AVG}
                 if truth == "two-body":
                     ov["model.eccentricity"] = e
                 if limited:
@@ -61,7 +64,8 @@ def specs(seeds, cases, families):
                 entries += [make_entry("rendezvous", family, preset, method, s, ov, {"orbit": {"within_m": WITHIN_M}},
                                        variant=f"{label}, {d:g} m, {truth}, e={e:g}, {'limited' if limited else 'free'}",
                                        params=params) for s in seeds]
-    return entries, {"separations_m": list(SEPARATIONS_M), "u_max": U_MAX, "within_m": WITHIN_M}
+    return entries, {"separations_m": list(SEPARATIONS_M), "u_max": U_MAX, "within_m": WITHIN_M,
+                     "t_final": T_FINAL, "t_avg": T_AVG}
 
 
 def _position_error(r):
@@ -94,7 +98,8 @@ def analyse(rows):
 
 def render(sec, rows, summary):
     """One table: every design and setting, the nonlinear runs next to the linear truth."""
-    sec.doc.p(f"Initial separation along the preset's direction, at rest; thrust limit {U_MAX:g} m/s^2 per axis "
+    sec.doc.p(f"Initial separation along the preset's direction, at rest; {T_FINAL:g} s runs, errors averaged "
+              f"after {T_AVG:g} s; thrust limit {U_MAX:g} m/s^2 per axis "
               f"where limited; mean +- std over seeds; 'x lin' is the mean of paired per-seed ratios to the same "
               f"design on the linear (CW) truth; 'within 1 m' is the time from which the chaser stays within "
               f"{WITHIN_M:g} m (runs that never do are counted apart).")
