@@ -131,7 +131,10 @@ TEST(ScenarioSchema, TableCoversEverySection) {
 // the text form carries it: a non-default value survives to_text / from_text exactly.
 TEST(ScenarioSchema, EveryScalarRowHasAMemberAndRoundTrips) {
   // The scalar rows with their own rules (the model, the steps, the name).
-  const std::vector<std::string> special = {"name", "description", "model.kind", "model.variant",
+  // model.mu and orbit_radius fill the two-body truth's members but also build the CW
+  // matrix, so setting the member alone is not what the loader does.
+  const std::vector<std::string> special = {"name",          "description",       "model.kind",
+                                            "model.variant", "model.mu",          "model.orbit_radius",
                                             "simulation.dt", "simulation.t_final"};
   int checked = 0;
   for (const auto& f : scenario_fields()) {
