@@ -35,6 +35,18 @@ def test_fmpy_validate_reports_no_problems(export, preset, method):
     assert validate_fmu(str(path)) == []
 
 
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_two_body_plant_and_limited_controller_validate(export, fmi):
+    # The nonlinear truth and the thrust limit are scenario keys: the FMUs carry them in resources/.
+    overrides = {"model.truth": "two-body", "model.eccentricity": 0.01, "controller.u_max": [0.05, 0.05, 0.05]}
+    for path in (export("rendezvous", plant=True, fmi=fmi, overrides=overrides),
+                 export("rendezvous", "lqg", fmi=fmi, overrides=overrides)):
+        assert validate_fmu(str(path)) == []
+        with zipfile.ZipFile(path) as z:
+            text = z.read("resources/scenario.txt").decode()
+        assert "model.truth two-body" in text and "controller.u_max 3 1" in text
+
+
 def names(path):
     return [v.name for v in read_model_description(str(path)).modelVariables]
 
