@@ -98,6 +98,10 @@ def format_table(scenario, results, state_names=None):
         lines.append(f"{'spikes %':10s}" + "".join(
             f"{100 * results[m].spike_fraction:>{width}.3g}" if results[m].is_spiking else f"{'-':>{width}s}"
             for m in methods))
+    lines.append(f"{'delta-v':10s}" + "".join(f"{results[m].delta_v_total:>{width}.4g}" for m in methods))
+    if any(r.saturated_steps for r in results.values()):
+        lines.append(f"{'saturated':10s}" + "".join(f"{100 * results[m].saturated_share:>{width - 1}.3g}%"
+                                                    for m in methods))
     lines.append(f"{'wall s':10s}" + "".join(f"{results[m].wall_seconds:>{width}.3g}" for m in methods))
     return "\n".join(lines)
 
