@@ -15,12 +15,7 @@ COMMANDS = ("run", "scenarios", "export_fmu", "reproduce")
 
 
 def build_parser():
-    """Build the argument parser with every available sub-command.
-
-    Returns
-    -------
-    argparse.ArgumentParser
-    """
+    """The ``argparse.ArgumentParser`` with every sub-command."""
     parser = argparse.ArgumentParser(
         prog="snnctrl",
         description="Concurrent estimation and control with spiking neural networks (SNN-LQR-MSIF).",

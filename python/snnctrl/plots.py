@@ -3,14 +3,11 @@ with +-3 sigma bounds (Fig. 4c-d), spike raster and active-neuron share (Figs. 8
 
 import pathlib
 
-import matplotlib
+import matplotlib.pyplot as plt  # the backend is the caller's (the CLI picks Agg)
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .labels import state_labels  # noqa: E402
-from .styles import method_style  # noqa: E402
+from .labels import state_labels
+from .styles import method_style
 
 
 def _grid(n):
@@ -77,8 +74,7 @@ def plot_estimation_errors(scenario, results):
         ax.plot(r.t, r.x[:, i] - r.x_hat[:, i], color=color, ls=ls, lw=1.2, label=r.method)
         if not r.is_spiking:
             bound = 3 * np.sqrt(np.maximum(r.P_diag[:, i], 0))
-            ax.plot(r.t, bound, color=color, lw=0.7, alpha=0.6)
-            ax.plot(r.t, -bound, color=color, lw=0.7, alpha=0.6)
+            ax.plot(r.t, np.column_stack([bound, -bound]), color=color, lw=0.7, alpha=0.6)
 
     fig, axes = _per_state_figure(scenario, results, draw, "error {}", "Estimation errors with +-3 sigma bounds")
     for ax in axes:  # zoom past the initial transient
@@ -105,9 +101,7 @@ def plot_spikes(scenario, result, window=None):
     """
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 5), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     steps, neurons = result.spike_steps, result.spike_neurons
-    sel = np.ones(steps.size, bool)
-    if window:
-        sel = (steps >= window[0]) & (steps <= window[1])
+    sel = (steps >= window[0]) & (steps <= window[1]) if window else slice(None)
     ax1.scatter(steps[sel], neurons[sel], s=1.0, c="k", marker="|", linewidths=0.5)
     ax1.set_ylabel("neuron index")
     ax1.set_title(f"{result.method}: {100 * result.spike_fraction:.2f} % of possible spikes ({scenario.name})")

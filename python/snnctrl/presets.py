@@ -12,12 +12,7 @@ PRESETS = ("workbench", "rendezvous", "workbench-paper-code", "rendezvous-paper-
 
 
 def preset_names():
-    """Names of the embedded presets.
-
-    Returns
-    -------
-    tuple of str
-    """
+    """Names (a tuple of str) of the embedded presets."""
     return PRESETS
 
 

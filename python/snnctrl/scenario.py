@@ -114,16 +114,12 @@ class Scenario:
     N = property(lambda self: self._core.N, doc="Number of neurons of the spiking methods.")
 
     def step_of(self, t):
-        """The step of time ``t`` (the core's rule for outliers and silencing).
+        """The step (an int) of time ``t`` (the core's rule for outliers and silencing).
 
         Parameters
         ----------
         t : float
             Time (s).
-
-        Returns
-        -------
-        int
         """
         return self._core.step_of(float(t))
 

@@ -49,6 +49,10 @@ def run(args):
         raise ValueError("--seed: must be >= 0")
     scenario = load_scenario(args.scenario)
     methods = parse_methods(args.methods)
+    if not args.no_figures:
+        import matplotlib
+
+        matplotlib.use("Agg")  # figures go to files; the CLI, not the library, picks the backend
     results = run_methods(scenario, methods, seed=args.seed, show_progress=not args.quiet)
     print(format_table(scenario, results))
     files = save_outputs(args.out, scenario, args.seed, results, figures=not args.no_figures)
