@@ -4,12 +4,14 @@
 #   1. the README's first command, exactly as written, in a fresh clone;
 #   2. the sdist (scripts/build-wheel.sh builds a wheel from it), then run + export-fmu + fmpy validate;
 #   3. the auditwheel-repaired wheel, binary only (no compiler, no Eigen needed), same smoke commands.
-# Called by scripts/test.sh; prints the wall time of each.
+# Called by scripts/test.sh, which then installs the wheel of check 2 for the test suites
+# (one build serves both); prints the wall time of each. Work folder: build/install-check.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 PY=${PYTHON:-python3}
-WORK=${CHECK_INSTALL_DIR:-$(mktemp -d /tmp/snnctrl-install.XXXXXX)}
+WORK=${CHECK_INSTALL_DIR:-build/install-check}
+rm -rf "$WORK" && mkdir -p "$WORK" && WORK=$(cd "$WORK" && pwd)
 # Hide the system Eigen (and anything else under /usr) from every find_package of the builds.
 export CMAKE_ARGS="-DCMAKE_IGNORE_PREFIX_PATH=/usr;/usr/local ${CMAKE_ARGS:-}"
 quiet_pip() { grep -v "^WARNING: Location" || true; }

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The one test command: installs what the tests need on a fresh machine (Debian's
 # libgtest-dev, the package with its test extras, Eigen from PyPI when the system has
-# none), runs the ctest and pytest suites, then the three install checks of a new user
-# (scripts/check-install.sh: README command, sdist, repaired wheel; system Eigen hidden).
-# Safe to run again on the same machine. SNNCTRL_SKIP_INSTALL_CHECKS=1 skips the last part.
+# none), runs the three install checks of a new user (scripts/check-install.sh: README
+# command, sdist, repaired wheel; system Eigen hidden), installs the wheel that check built
+# from the sdist, then runs the ctest and pytest suites against it.
+# Safe to run again on the same machine. SNNCTRL_SKIP_INSTALL_CHECKS=1 skips the checks and
+# builds the package from the source tree instead.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
@@ -19,8 +21,17 @@ if [ "${#need_apt[@]}" -gt 0 ]; then
 fi
 
 PY=${PYTHON:-python3}
-echo "== installing snnctrl with its test extras"
-"$PY" -m pip install -q --disable-pip-version-check ".[test]" cmeel-eigen 2>&1 | grep -v "^WARNING: Location" || true
+if [ "${SNNCTRL_SKIP_INSTALL_CHECKS:-0}" != 1 ]; then
+  # The new user's three installs first; the wheel built from the sdist then serves the tests.
+  CHECK_INSTALL_DIR=build/install-check bash scripts/check-install.sh
+  wheel=$(ls build/install-check/dist/raw/snnctrl-*.whl)
+  echo "== installing the checked wheel ($(basename "$wheel")) with its test extras"
+  "$PY" -m pip install -q --disable-pip-version-check --force-reinstall --no-deps "$wheel" 2>&1 | grep -v "^WARNING: Location" || true
+  "$PY" -m pip install -q --disable-pip-version-check "$wheel[test]" cmeel-eigen 2>&1 | grep -v "^WARNING: Location" || true
+else
+  echo "== installing snnctrl with its test extras"
+  "$PY" -m pip install -q --disable-pip-version-check ".[test]" cmeel-eigen 2>&1 | grep -v "^WARNING: Location" || true
+fi
 "$PY" -c "import snnctrl" # fails loudly if the install above did
 
 echo "== ctest"
@@ -34,7 +45,4 @@ ctest --test-dir build/ctest --output-on-failure
 echo "== pytest"
 "$PY" -m pytest -q
 
-if [ "${SNNCTRL_SKIP_INSTALL_CHECKS:-0}" != 1 ]; then
-  bash scripts/check-install.sh
-fi
 echo "== all tests passed in $(( $(date +%s) - start )) s"
