@@ -26,4 +26,6 @@ echo "$raw"
 export PATH="$(cd "$TOOLS/bin" && pwd):$PATH"   # auditwheel runs patchelf from PATH
 echo "== auditwheel repair"
 "$TOOLS/bin/auditwheel" repair -w "$DIST" "$raw" 2>&1 | tail -n 3
-"$TOOLS/bin/auditwheel" show "$(ls "$DIST"/snnctrl-*manylinux*.whl)" | head -n 3
+# To a file first: auditwheel dies of a broken pipe when a reader such as head stops early.
+"$TOOLS/bin/auditwheel" show "$(ls "$DIST"/snnctrl-*manylinux*.whl)" > "$DIST/auditwheel-show.txt"
+head -n 3 "$DIST/auditwheel-show.txt"
