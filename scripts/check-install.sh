@@ -41,7 +41,7 @@ echo "== building the sdist, a wheel from it, and the repaired wheel"
 t0=$(date +%s)
 ( cd "$WORK/clone" && DIST="$WORK/dist" TOOLS_VENV="$WORK/tools" PYTHON="$PY" bash scripts/build-wheel.sh ) > "$WORK/wheel.log" 2>&1 \
   || { tail -n 40 "$WORK/wheel.log"; echo "building the distributions FAILED"; exit 1; }
-grep -E "consistent with|manylinux" "$WORK/wheel.log" | head -n 3
+grep -m 3 -E "consistent with|manylinux" "$WORK/wheel.log" || true
 echo "distributions built in $(elapsed "$t0")"
 
 smoke() {  # $1 = venv: run a preset and export + validate an FMU, outside any source tree
