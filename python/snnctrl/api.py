@@ -37,7 +37,9 @@ def lqr(A, B, Q, R):
     """
     A = _core.square_matrix(A, "A")
     n = A.shape[0]
-    B = _core.input_matrix(B, "B", n)  # the core's lqr checks the shapes, naming the matrix
+    B = _core.input_matrix(B, "B", n)
+    if B.shape[0] != n:
+        raise ValueError(f"B: expected {n} rows, got {B.shape[0]}")
     K, S, E = _core.lqr(A, B, _core.square_matrix(Q, "Q", n), _core.square_matrix(R, "R", B.shape[1]))
     return np.asarray(K), np.asarray(S), np.asarray(E)
 

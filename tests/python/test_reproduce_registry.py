@@ -56,16 +56,18 @@ def sweep():
 
 def test_every_registered_experiment_has_specs_analysis_and_rendering():
     assert set(experiments.EXPERIMENT_NAMES) == {"nominal", "uncertainty", "outliers", "network-size", "firing-rule",
-                                                 "silencing", "fig2-variant", "tradeoff"}
+                                                 "silencing", "fig2-variant", "tradeoff", "orbit"}
     for name, mod in experiments.REGISTRY.items():
         assert mod.NAME == name
         for attr in experiments.REQUIRED:
             assert hasattr(mod, attr), f"{name}: no {attr}"
         for fn in ("specs", "analyse", "render"):
             assert callable(getattr(mod, fn)), f"{name}.{fn}"
-        entries, meta = mod.specs([0], ["workbench"], None)
+        # orbit runs on the rendezvous only; every experiment builds entries for the cases asked
+        cases = ["rendezvous"] if name == "orbit" else ["workbench"]
+        entries, meta = mod.specs([0], cases, None)
         assert entries and isinstance(meta, dict), name
-        assert all(en.labels["case"] == "workbench" and en.spec["seed"] == 0 for en in entries)
+        assert all(en.labels["case"] == cases[0] and en.spec["seed"] == 0 for en in entries)
 
 
 def test_unknown_names_are_rejected():
