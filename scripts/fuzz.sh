@@ -11,6 +11,7 @@ start=$(date +%s)
 PY=${PYTHON:-python3}
 export SNNCTRL_FUZZ_SEED=${SNNCTRL_FUZZ_SEED:-11} SNNCTRL_FUZZ_SECONDS=${SNNCTRL_FUZZ_SECONDS:-20}
 asan_dir=${SNNCTRL_ASAN_DIR:-build/asan}
+[ -d "$asan_dir" ] && asan_dir=$(cd "$asan_dir" && pwd)  # absolute: the fuzzers change folders
 echo "== fuzz: seed $SNNCTRL_FUZZ_SEED, $SNNCTRL_FUZZ_SECONDS s per file"
 
 "$PY" -m pytest -q -s -p no:cacheprovider tests/fuzz/test_fuzz_scenarios.py tests/fuzz/test_fuzz_cache.py

@@ -12,6 +12,7 @@ cd "$(dirname "$0")/.."
 start=$(date +%s)
 PY=${PYTHON:-python3}
 dir=${SNNCTRL_ASAN_DIR:-build/asan}
+mkdir -p "$dir" && dir=$(cd "$dir" && pwd)  # absolute: tests run from other folders
 
 libasan=$(g++ -print-file-name=libasan.so)
 if [ ! -e "$libasan" ] || [ ! -e "$(g++ -print-file-name=libubsan.so)" ]; then
@@ -24,13 +25,17 @@ if [ ! -e "$libasan" ] || [ ! -e "$(g++ -print-file-name=libubsan.so)" ]; then
 fi
 libasan=$(readlink -f "$libasan")
 
-flags="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer -g"
+# -g1: line tables for the reports, without the full debug information that makes Eigen-heavy
+# sources slow to compile under ASan. A unity build (6 sources per unit) parses Eigen's
+# headers a sixth as often: 654 s of CPU for the whole build on the 2-core machine.
+flags="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer -g1"
 gen=()
 command -v ninja >/dev/null 2>&1 && gen=(-G Ninja)
 echo "== sanitizer build ($dir)"
 cmake -S . -B "$dir" "${gen[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -DNDEBUG" \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
   -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" \
+  -DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=6 \
   -DSNNCTRL_BUILD_TESTS=ON -DSNNCTRL_BUILD_FMU=ON -DSNNCTRL_EIGEN_PYTHON="$(command -v "$PY")" >/dev/null
 cmake --build "$dir" -j 2
 built=$(date +%s)
@@ -39,7 +44,7 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detec
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 echo "== ctest under ASan+UBSan"
 # The export-count checks read the symbol tables, which the sanitizer runtime changes.
-ctest --test-dir "$dir" --output-on-failure -E 'fmu\.fmi[23]_exports_'
+ctest --test-dir "$dir" -j 2 --output-on-failure -E 'fmu\.fmi[23]_exports_'
 
 echo "== FMU tests under ASan+UBSan (libasan preloaded into python, detect_leaks=0 there)"
 # Not the check that the binaries need only the C runtime: these need the sanitizer's.

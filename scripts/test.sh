@@ -4,8 +4,8 @@
 # none), runs the three install checks of a new user (scripts/check-install.sh: README
 # command, sdist, repaired wheel; system Eigen hidden), installs the wheel that check built
 # from the sdist, then runs the ctest suite and the FMU tests in the sanitizer build
-# (scripts/sanitize.sh) with SNNCTRL_SANITIZE=1, else in a release build; pytest against the
-# installed wheel; the fuzzer (scripts/fuzz.sh).
+# (scripts/sanitize.sh; SNNCTRL_SANITIZE=0 uses a release build instead); pytest against the
+# installed wheel; the fuzzer (scripts/fuzz.sh), against the sanitized FMU libraries.
 # Safe to run again on the same machine. SNNCTRL_SKIP_INSTALL_CHECKS=1 skips the checks and
 # builds the package from the source tree instead; SNNCTRL_SKIP_FUZZ=1 skips the fuzzer.
 set -euo pipefail
@@ -36,12 +36,12 @@ else
 fi
 "$PY" -c "import snnctrl" # fails loudly if the install above did
 
-# SNNCTRL_SANITIZE=1: the C++ suite runs in the sanitizer build instead (ASan + UBSan +
-# float-cast-overflow, docs/reliability.md), with the FMU tests against its FMU libraries;
-# pytest below still checks the release binaries users get (the installed wheel).
-# Opt-in until a full run of it fits the CI budget (docs/reliability.md).
+# The C++ suite runs in the sanitizer build (ASan + UBSan + float-cast-overflow,
+# docs/reliability.md), with the FMU tests against its FMU libraries; pytest below checks
+# the release binaries users get (the installed wheel: exported symbols, dependencies).
+# SNNCTRL_SANITIZE=0: a release build instead (quicker where no sanitizer runtime exists).
 t0=$(date +%s)
-if [ "${SNNCTRL_SANITIZE:-0}" = 1 ]; then
+if [ "${SNNCTRL_SANITIZE:-1}" = 1 ]; then
   PYTHON="$PY" bash scripts/sanitize.sh
 else
   echo "== ctest (release build)"
