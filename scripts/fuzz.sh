@@ -10,6 +10,7 @@ cd "$(dirname "$0")/.."
 start=$(date +%s)
 PY=${PYTHON:-python3}
 export SNNCTRL_FUZZ_SEED=${SNNCTRL_FUZZ_SEED:-11} SNNCTRL_FUZZ_SECONDS=${SNNCTRL_FUZZ_SECONDS:-20}
+source scripts/asan-python-env.sh
 asan_dir=${SNNCTRL_ASAN_DIR:-build/asan}
 [ -d "$asan_dir" ] && asan_dir=$(cd "$asan_dir" && pwd)  # absolute: the fuzzers change folders
 echo "== fuzz: seed $SNNCTRL_FUZZ_SEED, $SNNCTRL_FUZZ_SECONDS s per file"
@@ -18,9 +19,7 @@ echo "== fuzz: seed $SNNCTRL_FUZZ_SEED, $SNNCTRL_FUZZ_SECONDS s per file"
 
 if [ -e "$asan_dir/fmu_binaries/fmi2/snnctrl_plant.so" ] && [ -e "$asan_dir/fmu_binaries/fmi2/snnctrl_controller.so" ]; then  # a finished sanitizer build
   echo "== fuzz: FMU states against the sanitized FMU libraries ($asan_dir)"
-  SNNCTRL_FMU_BINARIES="$asan_dir/fmu_binaries" LD_PRELOAD="$(readlink -f "$(g++ -print-file-name=libasan.so)")" \
-    ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    "$PY" -m pytest -q -s -p no:cacheprovider tests/fuzz/test_fuzz_fmu_state.py
+  asan_python_env "$asan_dir" "$PY" -m pytest -q -s -p no:cacheprovider tests/fuzz/test_fuzz_fmu_state.py
 else
   echo "== fuzz: FMU states (release FMU libraries; run scripts/sanitize.sh first for ASan)"
   "$PY" -m pytest -q -s -p no:cacheprovider tests/fuzz/test_fuzz_fmu_state.py

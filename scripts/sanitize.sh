@@ -46,9 +46,9 @@ echo "== ctest under ASan+UBSan"
 # The export-count checks read the symbol tables, which the sanitizer runtime changes.
 ctest --test-dir "$dir" -j 2 --output-on-failure -E 'fmu\.fmi[23]_exports_'
 
-echo "== FMU tests under ASan+UBSan (libasan preloaded into python, detect_leaks=0 there)"
+echo "== FMU tests under ASan+UBSan (libasan and libstdc++ preloaded into python)"
 # Not the check that the binaries need only the C runtime: these need the sanitizer's.
-SNNCTRL_FMU_BINARIES="$dir/fmu_binaries" LD_PRELOAD="$libasan" ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
-  "$PY" -m pytest -q -p no:cacheprovider tests/fmu -k "not needs_only_the_c_runtime"
+source scripts/asan-python-env.sh
+asan_python_env "$dir" "$PY" -m pytest -q -p no:cacheprovider tests/fmu -k "not needs_only_the_c_runtime"
 
 echo "== sanitizer stage passed: build $(( built - start )) s, tests $(( $(date +%s) - built )) s"
