@@ -208,7 +208,7 @@ def part_b(kernels, N, window, rounds):
         res["floor"] = {key: best(key) for key in ("stream_f64_s", "stream_f32_s", "traffic_floor_f64_s",
                                                     "traffic_floor_f32_s")}
         res["ratios"] = {
-            "engine_step_over_stream_f64 (f64 12 x N passes' worth)": step / res["floor"]["stream_f64_s"],
+            "engine_step_over_stream_f64": step / res["floor"]["stream_f64_s"],
             "engine_step_over_traffic_floor_f64": step / res["floor"]["traffic_floor_f64_s"],
             "engine_step_over_traffic_floor_f32": step / res["floor"]["traffic_floor_f32_s"],
         }
@@ -269,6 +269,12 @@ def write_markdown(res, path):
         for key, label in labels.items():
             lines.append(f"| {label} | {c['floor'][key] * 1e3:.2f} | {w['floor'][key] * 1e3:.2f} | "
                          f"{c['engine_step_s'] / c['floor'][key]:.2f} | {w['engine_step_s'] / w['floor'][key]:.2f} |")
+        for key, label in (("traffic_bytes_over_bandwidth_f64_s", "minimal traffic at the streaming bandwidth, float64"),
+                           ("traffic_bytes_over_bandwidth_f32_s", "minimal traffic at the streaming bandwidth, float32")):
+            fc = min(k[key] for k in c["kernels"].values())
+            fw = min(k[key] for k in w["kernels"].values())
+            lines.append(f"| {label} | {fc * 1e3:.2f} | {fw * 1e3:.2f} | {c['engine_step_s'] / fc:.2f} | "
+                         f"{w['engine_step_s'] / fw:.2f} |")
         lines += ["", "Per kernel build (CPU ms; bandwidth of the streaming read):", "",
                   "| kernel | stream f64 | GB/s | stream f32 | GB/s | drive pass f64 | spike pass f64 | "
                   "drive pass f32 | spike pass f32 |", "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
@@ -282,7 +288,7 @@ def write_markdown(res, path):
         lines += ["", "Goals (issue 14): one step within 1.5 x of the minimal-traffic floor (float32 mode): "
                   f"**{r['engine_step_over_traffic_floor_f32']:.2f} x** of the float32 floor "
                   f"({r['engine_step_over_traffic_floor_f64']:.2f} x of the float64 one); at most 4 streaming "
-                  f"passes over a float64 12 x N array: **{r['engine_step_over_stream_f64 (f64 12 x N passes\' worth)']:.1f}"
+                  f"passes over a float64 12 x N array: **{r['engine_step_over_stream_f64']:.1f}"
                   "** passes' worth.", ""]
     with open(path, "w") as f:
         f.write("\n".join(lines))
