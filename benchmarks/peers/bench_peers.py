@@ -206,11 +206,11 @@ def bench_dynamics(steps):
     return rows
 
 
-def native_rule_scaling(Ns, steps):
+def native_rule_scaling(cases):
     """Spikes per step of the native rule (numpy, the same rule as Brian2's) against greedy, over N."""
     rng = np.random.default_rng(0)
     rows = []
-    for N in Ns:
+    for N, steps in cases:
         sc = ns.load(N=N, steps=steps)
         spec = ns.NetworkSpec(sc)
         eng = ns.engine_run(sc)
@@ -307,7 +307,8 @@ def main():
     print("dynamics", flush=True)
     res["dynamics"] = bench_dynamics(steps)
     print("native rule against N", flush=True)
-    res["native_scaling"] = native_rule_scaling([350, 1000] if ARGS.quick else [350, 1000, 3000], 100 if ARGS.quick else 300)
+    res["native_scaling"] = native_rule_scaling([(350, 100), (1000, 100)] if ARGS.quick else
+                                                [(350, 300), (1000, 300), (10**4, 300), (10**5, 100)])
     res["loadavg_end"] = os.getloadavg()
     res["bench_seconds"] = time.perf_counter() - t0
     stem = os.path.join(ARGS.out, "bench_peers")

@@ -148,10 +148,17 @@ def child(args):
         b2.start_scope()
         t0 = time.perf_counter()
         net, rec, namespace = build(b2, spec, w, args.rule, closed, noise=not args.no_noise)
+        timed = spec.steps
+        if args.target != "cpp_standalone":
+            # the first step generates, compiles (cython) or loads the code: not timed
+            net.run(spec.dt * b2.second, namespace=namespace)
+            timed -= 1
         t1 = time.perf_counter()
         c0, w0 = time.process_time(), time.perf_counter()
-        net.run(spec.steps * spec.dt * b2.second, namespace=namespace)
-        runs.append({"build_wall": t1 - t0, "run_cpu": time.process_time() - c0, "run_wall": time.perf_counter() - w0})
+        net.run(timed * spec.dt * b2.second, namespace=namespace)
+        scale = spec.steps / timed  # per full run
+        runs.append({"build_wall": t1 - t0, "run_cpu": (time.process_time() - c0) * scale,
+                     "run_wall": (time.perf_counter() - w0) * scale})
     out["runs"] = runs
     counts = spike_counts(rec, spec.steps, spec.dt)
     xh = np.asarray(rec["xmon"].xh).T            # (steps, 6): D r_k, k = 0 .. steps - 1

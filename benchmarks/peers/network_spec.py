@@ -156,11 +156,15 @@ def greedy_resolve(spec, V, r, cap=None):
         fired.append(i)
 
 
-def native_resolve(spec, V, r, W_fast):
-    """Brian2's rule: every neuron above threshold fires at once, then the fast weights act."""
+def native_resolve(spec, V, r):
+    """Brian2's rule: every neuron above threshold fires at once, then the fast weights act.
+
+    Applied low-rank, ``V -= G^T (sum of the fired columns) + mu lam^2`` on the fired.
+    """
     s = np.flatnonzero(V > spec.T)
     if s.size:
-        V -= W_fast[:, s].sum(axis=1)
+        V -= spec.G.T @ spec.G[:, s].sum(axis=1)
+        V[s] -= spec.self_reset
         r[s] += 1.0
     return s
 
@@ -178,7 +182,6 @@ def replay_numpy(spec, w, rule="greedy", rng=None):
     Returns the rates at every step (steps + 1, N) and the spikes per step.
     """
     V, r = np.zeros(spec.N), spec.r0.copy()
-    W = fast_weights(spec) if rule == "native" else None
     rates = np.empty((w.shape[0] + 1, spec.N))
     rates[0] = r
     counts = np.zeros(w.shape[0], dtype=np.int64)
@@ -187,7 +190,7 @@ def replay_numpy(spec, w, rule="greedy", rng=None):
         if rng is not None and spec.sigma > 0:
             V += spec.sigma * rng.standard_normal(spec.N)
         r *= spec.ea
-        fired = greedy_resolve(spec, V, r) if rule == "greedy" else native_resolve(spec, V, r, W)
+        fired = greedy_resolve(spec, V, r) if rule == "greedy" else native_resolve(spec, V, r)
         counts[k] = len(fired)
         rates[k + 1] = r
     return rates, counts
