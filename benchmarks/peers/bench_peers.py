@@ -10,8 +10,8 @@ comparison carries the engine's extra plant/filter work (about 1 k FMAs a step o
 
 * Brian2 cpp_standalone, native rule (its own threshold: all neurons above fire at once);
   the compiled binary is run directly and timed (process CPU, and Brian2's own run time);
-* Brian2 runtime (numpy and, if installed, cython target), native rule and exact greedy
-  resolution in a ``network_operation``;
+* Brian2 runtime (its default target: cython when installed, else numpy; both with
+  ``--all-targets``), native rule and exact greedy resolution in a ``network_operation``;
 * Nengo core simulator, a custom greedy neuron type.
 
 Each peer configuration runs in a child process (brian2_net.py / nengo_net.py), rounds
@@ -42,8 +42,9 @@ def _parse():
     p.add_argument("--quick", action="store_true", help="600 steps, one round, no dynamics runs at large N")
     p.add_argument("--cpu", type=int, default=None)
     p.add_argument("--no-pin", action="store_true")
-    p.add_argument("--rounds", type=int, default=None, help="interleaved rounds (default 3, quick 1)")
-    p.add_argument("--no-cython", action="store_true", help="skip Brian2's cython target")
+    p.add_argument("--rounds", type=int, default=None, help="interleaved rounds (default 2, quick 1)")
+    p.add_argument("--no-cython", action="store_true", help="time Brian2's runtime with the numpy target, not cython")
+    p.add_argument("--all-targets", action="store_true", help="time both runtime targets, numpy and cython")
     p.add_argument("--out", default=os.path.join(BENCH, "results"))
     p.add_argument("--build-dir", default=os.path.join(ROOT, "build", "peers"))
     return p.parse_args()
@@ -110,12 +111,13 @@ def run_standalone_binary(directory):
 def configs(steps_args):
     out = {}
     if have("brian2"):
-        out["brian2 numpy, greedy (network_operation)"] = ("brian2_net.py", ["--target", "numpy", "--rule", "greedy"])
-        out["brian2 numpy, native rule"] = ("brian2_net.py", ["--target", "numpy", "--rule", "native"])
-        if not ARGS.no_cython and have("Cython"):
-            out["brian2 cython, greedy (network_operation)"] = ("brian2_net.py",
-                                                                ["--target", "cython", "--rule", "greedy"])
-            out["brian2 cython, native rule"] = ("brian2_net.py", ["--target", "cython", "--rule", "native"])
+        # Brian2's default runtime target is cython when it is installed, numpy otherwise
+        cython = not ARGS.no_cython and have("Cython")
+        targets = ["numpy", "cython"] if ARGS.all_targets and cython else ["cython" if cython else "numpy"]
+        for target in targets:
+            out[f"brian2 {target}, greedy (network_operation)"] = ("brian2_net.py",
+                                                                   ["--target", target, "--rule", "greedy"])
+            out[f"brian2 {target}, native rule"] = ("brian2_net.py", ["--target", target, "--rule", "native"])
     if have("nengo"):
         out["nengo, greedy neuron type"] = ("nengo_net.py", [])
     return {k: (s, a + steps_args) for k, (s, a) in out.items()}
@@ -273,7 +275,7 @@ def write_markdown(res, path):
                      f"{'yes' if r['spike_counts_equal_engine'] else 'no'} | {r['max_abs_xhat_diff_vs_engine']:.2g} | "
                      f"{fmt_err(m['avg_abs_state'][:3])} ({fmt_err(em['avg_abs_state'][:3])}) | "
                      f"{fmt_err(m['avg_abs_est_error'][:3])} ({fmt_err(em['avg_abs_est_error'][:3])}) |")
-    lines += ["", "Positions only (km; the velocities are in the JSON); averages over t >= t_avg. In the open loop the "
+    lines += ["", "Position states only (the velocities are in the JSON); averages over t >= t_avg. In the open loop the "
               "state is the engine's, so only the estimate can differ.", ""]
     if res.get("native_scaling"):
         lines += ["## The native rule against N (numpy, the same rule as Brian2's; open loop, with voltage noise)", "",
@@ -303,7 +305,7 @@ def main():
     res["environment"]["affinity"] = AFFINITY
     steps = 600 if ARGS.quick else 3600
     print("timing", flush=True)
-    res["timing"] = bench_timing(steps, ARGS.rounds or (1 if ARGS.quick else 3))
+    res["timing"] = bench_timing(steps, ARGS.rounds or (1 if ARGS.quick else 2))
     print("dynamics", flush=True)
     res["dynamics"] = bench_dynamics(steps)
     print("native rule against N", flush=True)
