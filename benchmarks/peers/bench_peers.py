@@ -8,8 +8,9 @@ engine runs its full closed loop (plant, sensor, MSIF covariance and network), s
 comparison carries the engine's extra plant/filter work (about 1 k FMAs a step of about
 12 k). Configurations (see README.md):
 
-* Brian2 cpp_standalone, native rule (its own threshold: all neurons above fire at once);
-  the compiled binary is run directly and timed (process CPU, and Brian2's own run time);
+* Brian2 cpp_standalone, native rule (its own threshold: all neurons above fire at once),
+  and with the engine's greedy resolution as a C++ user function; the compiled binary is
+  run directly and timed (process CPU, and Brian2's own run time);
 * Brian2 runtime (its default target: cython when installed, else numpy; both with
   ``--all-targets``), native rule and exact greedy resolution in a ``network_operation``;
 * Nengo core simulator, a custom greedy neuron type.
@@ -134,19 +135,21 @@ def bench_timing(steps, rounds):
     one = ns.load(steps=1)
     cfg = configs(steps_args)
     out = {"steps": steps, "N": sc.N, "rounds": rounds, "peers": {}}
-    standalone = None
+    standalone = {}
     if have("brian2"):
-        directory = os.path.join(ARGS.build_dir, "brian2_standalone_native")
-        print("  brian2 cpp_standalone: build (code generation and compilation, not timed)", flush=True)
-        t0 = time.perf_counter()
-        first = run_child("brian2_net.py", "--target", "cpp_standalone", "--rule", "native", "--directory",
-                          directory, *steps_args)
-        if "error" in first:
-            out["peers"]["brian2 cpp_standalone, native rule"] = first
-        else:
-            standalone = directory
-            out["standalone_build_and_first_run_wall_s"] = time.perf_counter() - t0
-            out["peers"]["brian2 cpp_standalone, native rule"] = {"first": first, "runs": []}
+        for name, rule in (("brian2 cpp_standalone, native rule", "native"),
+                           ("brian2 cpp_standalone, greedy (C++ function)", "greedy-cpp")):
+            directory = os.path.join(ARGS.build_dir, f"brian2_standalone_{rule}")
+            print(f"  {name}: build (code generation and compilation, not timed)", flush=True)
+            t0 = time.perf_counter()
+            first = run_child("brian2_net.py", "--target", "cpp_standalone", "--rule", rule, "--directory",
+                              directory, *steps_args)
+            if "error" in first:
+                out["peers"][name] = first
+                continue
+            standalone[name] = directory
+            out["peers"][name] = {"first": first, "runs": [],
+                                  "build_and_first_run_wall_s": time.perf_counter() - t0}
     for name, (script, args) in cfg.items():  # warm-up (cython compiles here)
         print(f"  {name}: warm-up", flush=True)
         first = run_child(script, *args)
@@ -158,9 +161,9 @@ def bench_timing(steps, rounds):
         for _ in range(3):
             engine.append(run_engine(sc))
             engine_one.append(run_engine(one))
-        if standalone:
+        for name, directory in standalone.items():
             for _ in range(3):
-                out["peers"]["brian2 cpp_standalone, native rule"]["runs"].append(run_standalone_binary(standalone))
+                out["peers"][name]["runs"].append(run_standalone_binary(directory))
         for name, (script, args) in cfg.items():
             if "error" in out["peers"][name]:
                 continue
@@ -260,8 +263,8 @@ def write_markdown(res, path):
             lines.append(f"| {name}: Brian2's own run time (no array loading / writing) | {v['brian_run_time']:.3g} "
                          f"| | | | {v['ratio_brian_run_time_over_engine_cpu']:.1f} | |")
     lines += ["", "Goals (issue 14): engine at least 8 x faster than Brian2 cpp_standalone and 25 x faster than "
-              "Nengo on the same network (ratios above; the cpp_standalone row runs Brian2's native rule, "
-              "which is not the engine's dynamics: see below).", "",
+              "Nengo on the same network (ratios above). The native-rule rows are Brian2's own threshold rule, "
+              "which is not the engine's dynamics (see below); the greedy rows are the engine's network.", "",
               "## Dynamics: the same network without voltage noise, against the engine", "",
               "| configuration | loop | spikes/step (engine) | spike counts = engine's | max abs(x_hat - engine) "
               "| avg abs state (engine) | avg abs estimation error (engine) |",

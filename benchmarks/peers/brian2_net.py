@@ -76,6 +76,12 @@ def build(b2, spec, w, rule, closed_loop=None, noise=True):
         spikes = b2.SpikeMonitor(neurons, record=True, name="spikes")
         objects += [fast, spikes]
         rec["spike_monitor"] = spikes
+    elif rule == "greedy-cpp":
+        resolver = b2.NeuronGroup(1, "nspk : 1", name="resolver")
+        resolver.run_regularly("nspk = greedy_resolve(i)", when="thresholds", order=-1, name="greedy")
+        spk = b2.StateMonitor(resolver, "nspk", record=True, when="end", name="nspk_mon")
+        objects += [resolver, spk]
+        rec["nspk"] = spk
     else:
         counts = rec["counts"]
 
@@ -95,7 +101,56 @@ def build(b2, spec, w, rule, closed_loop=None, noise=True):
     objects.append(xmon)
     rec["xmon"] = xmon
     namespace = {"wta": wta, "ea": spec.ea, "psi": spec.psi, "sigma": spec.sigma}
+    if rule == "greedy-cpp":
+        namespace["greedy_resolve"] = greedy_function(b2, spec)
     return b2.Network(*objects), rec, namespace
+
+
+# The engine's greedy resolution as a C++ user function for cpp_standalone, which runs no
+# Python: called once a step (a 1-unit group's run_regularly in the thresholds slot), it
+# works on the neuron group's arrays directly (brian::_array_neurons_v / _r, declared in
+# the standalone project's objects.h) and returns the number of spikes.
+GREEDY_CPP = """
+double greedy_resolve(const int32_t) {
+    double* V = brian::_array_neurons_v;
+    double* r = brian::_array_neurons_r;
+    const double* G = _namespace_G;  // N x 12, neuron-major: one neuron's column is contiguous
+    const double* T = _namespace_T;
+    const int N = %(N)d, M = 12, cap = %(cap)d;
+    int best = -1, count = 0;
+    double top = 0.0;
+    for (int j = 0; j < N; ++j)
+        if (V[j] - T[j] > top) { top = V[j] - T[j]; best = j; }
+    while (best >= 0 && count < cap) {
+        const double* gi = G + (long)best * M;
+        r[best] += 1.0;
+        V[best] -= %(reset).17g;
+        ++count;
+        best = -1;
+        top = 0.0;
+        for (int j = 0; j < N; ++j) {
+            const double* gj = G + (long)j * M;
+            double d = 0.0;
+            for (int c = 0; c < M; ++c) d += gj[c] * gi[c];
+            V[j] -= d;
+            if (V[j] - T[j] > top) { top = V[j] - T[j]; best = j; }
+        }
+    }
+    return count;
+}
+"""
+
+
+def greedy_function(b2, spec):
+    code = GREEDY_CPP % {"N": spec.N, "cap": 4 * spec.N + 100, "reset": spec.self_reset}
+
+    @b2.implementation("cpp", code, namespace={"_G": np.ascontiguousarray(spec.G.T), "_T": spec.T.copy()},
+                       name="greedy_resolve")
+    @b2.check_units(i=1, result=1)
+    def greedy_resolve(i):
+        raise NotImplementedError("C++ only (cpp_standalone)")
+
+    return greedy_resolve
 
 
 def _plant_operation(b2, spec, neurons, dec, noise, rec):
@@ -118,6 +173,8 @@ def _plant_operation(b2, spec, neurons, dec, noise, rec):
 
 
 def spike_counts(rec, steps, dt):
+    if "nspk" in rec:
+        return np.rint(np.asarray(rec["nspk"].nspk)[0]).astype(np.int64)[:steps]
     if "spike_monitor" in rec:
         k = np.rint(np.asarray(rec["spike_monitor"].t_[:]) / dt).astype(np.int64)
         return np.bincount(k, minlength=steps)[:steps]
@@ -171,13 +228,15 @@ def child(args):
     if args.target == "cpp_standalone":
         out["directory"] = os.path.abspath(args.directory)
         out["brian_run_time_s"] = float(b2.device._last_run_time)
+        out["compiler_flags"] = list(b2.prefs.codegen.cpp.extra_compile_args_gcc)
     print(json.dumps(out))
 
 
 def main():
     p = argparse.ArgumentParser(description="one Brian2 configuration of the peer network (JSON out)")
     p.add_argument("--target", default="numpy", choices=["numpy", "cython", "cpp_standalone"])
-    p.add_argument("--rule", default="greedy", choices=["greedy", "native"])
+    p.add_argument("--rule", default="greedy", choices=["greedy", "native", "greedy-cpp"],
+                   help="greedy: network_operation (runtime); greedy-cpp: a C++ function (cpp_standalone)")
     p.add_argument("--N", type=int, default=None)
     p.add_argument("--steps", type=int, default=None)
     p.add_argument("--repeats", type=int, default=1)
@@ -186,7 +245,9 @@ def main():
     p.add_argument("--directory", default=os.path.join(HERE, "..", "..", "build", "peers", "brian2_standalone"))
     args = p.parse_args()
     if args.target == "cpp_standalone" and (args.rule == "greedy" or args.closed_loop):
-        raise SystemExit("brian2 cpp_standalone runs no network_operation: native rule, replay only")
+        raise SystemExit("brian2 cpp_standalone runs no network_operation: rule native or greedy-cpp, replay only")
+    if args.target != "cpp_standalone" and args.rule == "greedy-cpp":
+        raise SystemExit("rule greedy-cpp: cpp_standalone only")
     child(args)
 
 
