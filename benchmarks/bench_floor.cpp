@@ -113,9 +113,10 @@ struct Ziggurat {
       w[i] = dn / m1;
     }
   }
-  double operator()(Xoshiro& g) const {
+  double operator()(Xoshiro& g) const { return from_bits(g.next(), g); }
+  // One normal from 64 random bits; the rare rejections draw more from g.
+  double from_bits(std::uint64_t bits, Xoshiro& g) const {
     for (;;) {
-      const std::uint64_t bits = g.next();
       const int i = static_cast<int>(bits & 127);
       const std::int32_t h = static_cast<std::int32_t>(bits >> 32);
       const std::uint32_t mag = h < 0 ? 0u - static_cast<std::uint32_t>(h) : static_cast<std::uint32_t>(h);
@@ -130,13 +131,23 @@ struct Ziggurat {
       }
       const double x = h * w[i];
       if (f[i] + g.uniform() * (f[i - 1] - f[i]) < std::exp(-0.5 * x * x)) return x;
+      bits = g.next();
     }
   }
-  // n normals; the generator's state lives in registers for the loop, not in memory.
+  // n normals: the random bits first (a tight loop with the generator state in registers),
+  // then the ziggurat over them (the out buffer holds the bits in between).
   void fill(Xoshiro& g, double* out, long n) const {
     Xoshiro local = g;
-    for (long i = 0; i < n; ++i) out[i] = (*this)(local);
+    for (long i = 0; i < n; ++i) {
+      const std::uint64_t b = local.next();
+      std::memcpy(out + i, &b, sizeof b);
+    }
     g = local;
+    for (long i = 0; i < n; ++i) {
+      std::uint64_t b;
+      std::memcpy(&b, out + i, sizeof b);
+      out[i] = from_bits(b, g);
+    }
   }
 };
 
