@@ -199,8 +199,13 @@ def bench_dynamics(steps):
             cases.append((f"brian2 numpy, {rule}", "brian2_net.py", ["--target", "numpy", "--rule", rule]))
     if have("nengo"):
         cases.append(("nengo, greedy neuron type", "nengo_net.py", []))
+    if have("brian2"):  # cpp_standalone runs no Python: the replay only (a build of its own)
+        cases.append(("brian2 cpp_standalone, greedy (C++ function)", "brian2_net.py",
+                      ["--target", "cpp_standalone", "--rule", "greedy-cpp", "--directory",
+                       os.path.join(ARGS.build_dir, "brian2_standalone_greedy-cpp_no-noise")]))
     for name, script, args in cases:
-        for loop in ("open loop (replay)", "closed loop"):
+        loops = ("open loop (replay)",) if "cpp_standalone" in args else ("open loop (replay)", "closed loop")
+        for loop in loops:
             extra = ["--closed-loop"] if loop == "closed loop" else []
             print(f"  {name}, {loop}", flush=True)
             r = run_child(script, *args, *base, *extra)
