@@ -70,7 +70,7 @@ class NetworkSpec:
             raise NotImplementedError("peers: leaky voltage and no state_scale only")
         self.scenario, self.seed = sc, seed
         A, B, C, dt = sc.A, sc.B, sc.C, sc.dt
-        nx, nz = sc.nx, C.shape[0]
+        nx = sc.nx
         self.nx, self.dt, self.steps = nx, dt, sc.steps
         lam, mu, nu = float(net["lambda"]), float(net["mu"]), float(net["nu"])
         self.D, self.Dbar = snnctrl.decoders(sc, seed)

@@ -21,12 +21,17 @@ import network_spec as ns  # noqa: E402
 
 
 @pytest.fixture(scope="module")
-def floor_check(tmp_path_factory):
+def floor_exe(tmp_path_factory):
     cxx = shutil.which("g++") or shutil.which("c++")
     assert cxx, "a C++ compiler is needed to build the floor kernels (the extension needs one too)"
     exe = tmp_path_factory.mktemp("floor") / "bench_floor"
     subprocess.run([cxx, "-O2", "-std=c++17", "-o", str(exe), str(BENCH / "bench_floor.cpp")], check=True)
-    out = subprocess.run([str(exe), "check"], capture_output=True, text=True, check=True)
+    return exe
+
+
+@pytest.fixture(scope="module")
+def floor_check(floor_exe):
+    out = subprocess.run([str(floor_exe), "check"], capture_output=True, text=True, check=True)
     return json.loads(out.stdout)
 
 
@@ -43,11 +48,8 @@ def test_floor_normals_have_normal_moments(floor_check):
     assert abs(floor_check["normal_tail_3sigma"] - 0.0026998) < 3e-4
 
 
-def test_floor_kernel_rejects_bad_usage(tmp_path):
-    cxx = shutil.which("g++") or shutil.which("c++")
-    exe = tmp_path / "bench_floor"
-    subprocess.run([cxx, "-O0", "-std=c++17", "-o", str(exe), str(BENCH / "bench_floor.cpp")], check=True)
-    p = subprocess.run([str(exe), "compute", "350"], capture_output=True, text=True)
+def test_floor_kernel_rejects_bad_usage(floor_exe):
+    p = subprocess.run([str(floor_exe), "compute", "350"], capture_output=True, text=True)
     assert p.returncode == 2 and "usage" in p.stderr
 
 
