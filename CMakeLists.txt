@@ -20,10 +20,18 @@ add_library(snnctrl_core STATIC
   cpp/src/config_value.cpp cpp/src/scenario.cpp cpp/src/scenario_io.cpp cpp/src/scenario_schema.cpp
   cpp/src/scenario_build.cpp cpp/src/plant.cpp cpp/src/filters.cpp
   cpp/src/network.cpp cpp/src/methods.cpp cpp/src/controllers.cpp cpp/src/closed_loop.cpp
-  cpp/src/loop_rules.cpp cpp/src/orbit.cpp cpp/src/network_scale.cpp)
+  cpp/src/loop_rules.cpp cpp/src/orbit.cpp cpp/src/network_scale.cpp
+  cpp/src/network_kernels.cpp cpp/src/network_kernels_baseline.cpp cpp/src/network_kernels_avx2.cpp)
 target_include_directories(snnctrl_core PUBLIC cpp/include)
 target_link_libraries(snnctrl_core PUBLIC Eigen3::Eigen)
 target_compile_options(snnctrl_core PRIVATE -Wall -Wextra)
+# The network kernels, one file per instruction-set level, chosen at run time
+# (network_kernels.hpp). No FMA contraction: every level rounds the same.
+set_source_files_properties(cpp/src/network_kernels_baseline.cpp cpp/src/network_kernels_avx2.cpp
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-Wno-psabi")
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set_source_files_properties(cpp/src/network_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-Wno-psabi;-mavx2")
+endif()
 # Hidden symbols: the FMU must export only fmi2*/fmi3* functions.
 set_target_properties(snnctrl_core PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 

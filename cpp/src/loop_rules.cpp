@@ -42,7 +42,7 @@ const char* estimator_divergence(const Controller& c, const Vec& z, long* index)
   if ((*index = non_finite(c.estimate())) >= 0) return "estimate is not finite";
   if ((*index = non_finite(c.covariance_diagonal())) >= 0) return "estimator covariance P is not finite";
   if (const SpikeCodingNetwork* net = c.network())
-    if ((*index = non_finite(net->V())) >= 0) return "a network voltage is not finite (index: the neuron)";
+    if ((*index = net->first_non_finite_voltage()) >= 0) return "a network voltage is not finite (index: the neuron)";
   *index = 0;
   return nullptr;
 }

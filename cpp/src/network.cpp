@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace snnctrl {
 
@@ -21,6 +22,49 @@ PaperWeights paper_weights(const Mat& A, const Mat& B, const Mat& C, const Mat& 
   w.D_u = -Kc * (D - Dbar);                                               // (26)
   return w;
 }
+
+namespace {
+
+// A silenced neuron's threshold in the hot loop: its margin V - T is never > 0.
+template <class S>
+constexpr S kNeverFires = std::numeric_limits<S>::infinity();
+
+// G (m x N) in the block layout of network_kernels.hpp, padding lanes zero.
+template <class S>
+std::vector<S> decoder_panel(const Mat& G) {
+  const long N = G.cols(), m = G.rows(), L = kernels::kLanes;
+  std::vector<S> panel(static_cast<std::size_t>((N + L - 1) / L * m * L), S(0));
+  for (long k = 0; k < N; ++k)
+    for (long j = 0; j < m; ++j) panel[static_cast<std::size_t>(((k / L) * m + j) * L + k % L)] = static_cast<S>(G(j, k));
+  return panel;
+}
+
+long step_kernel(const kernels::KernelSet& k, const kernels::Panel<double>& p, const kernels::StepPass<double>& a) {
+  return k.step_f64(p, a);
+}
+long step_kernel(const kernels::KernelSet& k, const kernels::Panel<float>& p, const kernels::StepPass<float>& a) {
+  return k.step_f32(p, a);
+}
+
+// The fused step pass at precision S: V = V ea + G^T w [+ rate_gain r] [+ noise_gain noise], r = r el.
+template <class S>
+long impulse_step_pass(const kernels::KernelSet& k, const std::vector<S>& panel, int m, S* V, const S* T, Vec& r,
+                       const S* w, double ea, double el, double rate_gain, const double* noise, double noise_gain) {
+  kernels::StepPass<S> a;
+  a.V = V;
+  a.r = r.data();
+  a.T = T;
+  a.noise = noise;
+  a.w = w;
+  a.decay = static_cast<S>(ea);
+  a.use_rate_gain = rate_gain != 0.0;
+  a.rate_gain = rate_gain;
+  a.noise_gain = noise_gain;
+  a.rate_decay = el;
+  return step_kernel(k, kernels::Panel<S>{panel.data(), static_cast<long>(r.size()), m}, a);
+}
+
+}  // namespace
 
 Vec spike_thresholds(const Mat& G, double lam, double mu, double nu, double divisor) {
   return (G.colwise().squaredNorm().transpose().array() + nu * lam + mu * lam * lam) / divisor;
@@ -43,10 +87,47 @@ SpikeCodingNetwork::SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thre
   // Default 4 N + 100: an outlier of 200 sigma on the rendezvous needs about N / 2.
   cap_ = cfg_.max_spikes_per_step > 0 ? cfg_.max_spikes_per_step : static_cast<int>(std::min<long>(4 * N + 100, 1L << 30));
   if (cfg_.dense_reference) dense_GtG_ = G_.transpose() * G_;
-  Gt_ = G_.transpose();
+  if (cfg_.spike_mode == SpikeMode::PaperCode) Gt_ = G_.transpose();
+  kernels_ = &kernels::active_kernels();
+  if (cfg_.spike_mode == SpikeMode::Impulse && !cfg_.dense_reference) {
+    if (cfg_.precision == Precision::Float32) {
+      panel32_ = decoder_panel<float>(G_);
+      V32_.assign(N, 0.0f);
+      w32_.resize(G_.rows());
+      g32_.resize(G_.rows());
+    } else {
+      panel64_ = decoder_panel<double>(G_);
+    }
+  }
+  update_effective_thresholds();
   y_.resize(G_.rows());
   w_.resize(G_.rows());
   buffer_.resize(N);
+}
+
+void SpikeCodingNetwork::update_effective_thresholds() {
+  const long N = T_.size();
+  if (float32()) {
+    T32_.resize(N);
+    for (long i = 0; i < N; ++i) T32_[i] = active_[i] ? static_cast<float>(T_(i)) : kNeverFires<float>;
+  } else {
+    T_eff_.resize(N);
+    for (long i = 0; i < N; ++i) T_eff_(i) = active_[i] ? T_(i) : kNeverFires<double>;
+  }
+}
+
+Vec SpikeCodingNetwork::V() const {
+  if (!float32()) return V_;
+  Vec out(V_.size());
+  for (long i = 0; i < out.size(); ++i) out(i) = V32_[i];
+  return out;
+}
+
+long SpikeCodingNetwork::first_non_finite_voltage() const {
+  const long N = V_.size();
+  for (long i = 0; i < N; ++i)
+    if (!std::isfinite(float32() ? static_cast<double>(V32_[i]) : V_(i))) return i;
+  return -1;
 }
 
 void SpikeCodingNetwork::set_rates(const Vec& r) {
@@ -59,6 +140,13 @@ void SpikeCodingNetwork::silence(const std::vector<int>& neurons) {
     if (active_[i]) --n_active_;
     active_[i] = 0;
   }
+  update_effective_thresholds();
+}
+
+void SpikeCodingNetwork::drive_weights(const Drive& d, double phi, double psi) {
+  w_.noalias() = phi * d.c;
+  w_.noalias() += psi * (d.L * y_);
+  if (d.L_held.size()) w_.noalias() += phi * (d.L_held * y_);
 }
 
 void SpikeCodingNetwork::add_drive(const Drive& d, double phi, double psi, Vec& out) {
@@ -68,9 +156,7 @@ void SpikeCodingNetwork::add_drive(const Drive& d, double phi, double psi, Vec& 
     out.noalias() += psi * (W * r_);
     if (d.L_held.size()) out.noalias() += phi * (G_.transpose() * d.L_held * G_ * r_);
   } else {
-    w_.noalias() = phi * d.c;
-    w_.noalias() += psi * (d.L * y_);
-    if (d.L_held.size()) w_.noalias() += phi * (d.L_held * y_);
+    drive_weights(d, phi, psi);
     out.noalias() += Gt_ * w_;
   }
   if (kappa_ != 0.0) out += (psi * kappa_) * r_;
@@ -97,15 +183,55 @@ void SpikeCodingNetwork::step(const Drive& d, long step_index) {
     step_paper_code(d);
 }
 
-int SpikeCodingNetwork::fire_and_find_next(int i) {
+long SpikeCodingNetwork::fire_and_find_next(long i) {
   r_(i) += 1.0;
   y_ += G_.col(i);
-  V_(i) -= reset_self_;
-  if (cfg_.dense_reference)
+  if (cfg_.dense_reference) {
+    V_(i) -= reset_self_;
     V_ -= dense_GtG_.col(i);
-  else
-    V_.noalias() -= Gt_ * G_.col(i);
-  return most_excited();
+    return most_excited();
+  }
+  const long N = V_.size(), L = kernels::kLanes;
+  const int m = static_cast<int>(G_.rows());
+  if (float32()) {
+    V32_[i] -= static_cast<float>(reset_self_);
+    for (int j = 0; j < m; ++j) g32_[j] = panel32_[static_cast<std::size_t>(((i / L) * m + j) * L + i % L)];
+    kernels::SpikePass<float> a;
+    a.V = V32_.data();
+    a.T = T32_.data();
+    a.g = g32_.data();
+    return kernels_->spike_f32(kernels::Panel<float>{panel32_.data(), N, m}, a);
+  }
+  V_(i) -= reset_self_;
+  kernels::SpikePass<double> a;
+  a.V = V_.data();
+  a.T = T_eff_.data();
+  a.g = G_.col(i).data();
+  return kernels_->spike_f64(kernels::Panel<double>{panel64_.data(), N, m}, a);
+}
+
+long SpikeCodingNetwork::integrate_impulse_step(const Drive& d, double ea, double el, double phi, double psi) {
+  const bool noisy = cfg_.voltage_noise > 0;
+  const double noise_gain = cfg_.voltage_noise * std::sqrt(dt_);
+  if (noisy) rng_.fill_normal(buffer_.data(), buffer_.size());
+  if (cfg_.dense_reference) {
+    V_ *= ea;
+    add_drive(d, phi, psi, V_);
+    if (noisy) V_ += noise_gain * buffer_;
+    r_ *= el;
+    return most_excited();
+  }
+  drive_weights(d, phi, psi);
+  const double rate_gain = psi * kappa_;
+  const double* noise = noisy ? buffer_.data() : nullptr;
+  const int m = static_cast<int>(G_.rows());
+  if (float32()) {
+    for (int j = 0; j < m; ++j) w32_[j] = static_cast<float>(w_(j));
+    return impulse_step_pass(*kernels_, panel32_, m, V32_.data(), T32_.data(), r_, w32_.data(), ea, el, rate_gain,
+                             noise, noise_gain);
+  }
+  return impulse_step_pass(*kernels_, panel64_, m, V_.data(), T_eff_.data(), r_, w_.data(), ea, el, rate_gain, noise,
+                           noise_gain);
 }
 
 void SpikeCodingNetwork::step_impulse(const Drive& d, long step_index) {
@@ -113,21 +239,15 @@ void SpikeCodingNetwork::step_impulse(const Drive& d, long step_index) {
   const double ea = std::exp(-a_ * h), el = std::exp(-lam * h);
   const double phi = a_ > 0 ? (1.0 - ea) / a_ : h;
   const double psi = std::abs(a_ - lam) > 1e-14 ? (el - ea) / (a_ - lam) : h * el;
-  V_ *= ea;
-  add_drive(d, phi, psi, V_);
-  if (cfg_.voltage_noise > 0) {
-    rng_.fill_normal(buffer_.data(), buffer_.size());
-    V_ += (cfg_.voltage_noise * std::sqrt(h)) * buffer_;
-  }
-  r_ *= el;
+  long best = integrate_impulse_step(d, ea, el, phi, psi);
   y_ *= el;
   spikes_.clear();
-  for (int best = most_excited(), count = 0; best >= 0; ++count) {
+  for (int count = 0; best >= 0; ++count) {
     if (count >= cap_)
       throw SimulationDiverged("network", step_index, -1,
                                "more than max_spikes_per_step = " + std::to_string(cap_) +
                                    " spikes in one step (runaway network)");
-    spikes_.push_back(best);
+    spikes_.push_back(static_cast<int>(best));
     best = fire_and_find_next(best);
   }
 }
@@ -184,6 +304,9 @@ void SpikeCodingNetwork::restore(const State& s) {
   n_active_ = 0;
   for (char a : active_) n_active_ += a;
   rng_.set_state(s.rng);
+  if (float32())
+    for (long i = 0; i < V_.size(); ++i) V32_[i] = static_cast<float>(V_(i));  // exact: saved from floats
+  update_effective_thresholds();
 }
 
 void SpikeCodingNetwork::save(ByteWriter& w) const {

@@ -71,6 +71,8 @@ void Scenario::validate() const {
     throw InvalidArgument("network.voltage_noise", "must be finite and >= 0");
   require_positive(n.threshold_divisor, "network.threshold_divisor");
   if (n.max_spikes_per_step < 0) throw InvalidArgument("network.max_spikes_per_step", "must be >= 0");
+  if (n.precision == Precision::Float32 && n.spike_mode != SpikeMode::Impulse)
+    throw InvalidArgument("network.precision", "float32 is a mode of spike_mode = \"impulse\" only");
   if (n.state_scale.size() != 0) {
     require_shape(n.state_scale, nx, 1, "network.state_scale");
     if (!n.state_scale.allFinite() || n.state_scale.minCoeff() <= 0)

@@ -187,6 +187,9 @@ std::vector<FieldInfo> make_fields() {
              "`input`: it enters the readout u = -K_c (D r - x^D) and the drive as an input (no Dbar)"),
       integer("network", "max_spikes_per_step", 0, [](Scenario& s) -> int& { return s.network.max_spikes_per_step; },
               "runaway guard (0: 4 N + 100): more spikes in one step stop the run with an error"),
+      choice("network", "precision", kPrecisionNames, [](Scenario& s) -> Precision& { return s.network.precision; },
+             "voltages and decoder of the spike loop; `float32`: half the memory traffic, not bit-equal to float64 "
+             "(spike_mode = impulse only; docs/performance.md)"),
       field("network", "state_scale", T::Vector, none,
             "network coordinates x / scale (improved design); `\"auto\"`: from the filter's steady-state "
             "error and the state's range, and Dbar drawn with D_scale (theory.md section 9)",

@@ -5,6 +5,7 @@
 #pragma once
 #include <vector>
 
+#include "snnctrl/network_kernels.hpp"
 #include "snnctrl/rng.hpp"
 #include "snnctrl/state_buffer.hpp"
 #include "snnctrl/scenario.hpp"
@@ -45,7 +46,9 @@ class SpikeCodingNetwork {
   // y = G r, kept up to date incrementally (decay and spike columns), O(m).
   const Vec& decoded() const { return y_; }
   const Vec& r() const { return r_; }
-  const Vec& V() const { return V_; }
+  Vec V() const;  // a copy (float32 mode: widened)
+  // First neuron whose voltage is NaN or infinite, or -1 (no copy of V).
+  long first_non_finite_voltage() const;
   const Mat& G() const { return G_; }
   const Vec& thresholds() const { return T_; }
   const std::vector<int>& last_spikes() const { return spikes_; }
@@ -63,7 +66,7 @@ class SpikeCodingNetwork {
       f(V), f(r), f(y), f(spikes), f(active), f(rng);
     }
   };
-  State save() const { return {V_, r_, y_, spikes_, active_, rng_.state()}; }
+  State save() const { return {V(), r_, y_, spikes_, active_, rng_.state()}; }
   void restore(const State& s);
   // The State as bytes; load accepts only a state of this network (sizes, finite values,
   // spike indices in [0, N), active flags 0 or 1) and throws InvalidArgument otherwise.
@@ -73,19 +76,32 @@ class SpikeCodingNetwork {
  private:
   void step_impulse(const Drive& d, long step_index);
   void step_paper_code(const Drive& d);
+  // w_ = phi c + psi L y0 (+ phi L_held y0): the step's drive in decoded coordinates.
+  void drive_weights(const Drive& d, double phi, double psi);
   // Adds G^T (phi c + psi L y0) + psi kappa r0, the whole deterministic drive of a step.
   void add_drive(const Drive& d, double phi, double psi, Vec& out);
-  int most_excited() const;  // active neuron furthest above threshold, or -1
-  // Emits a spike of neuron i (r_i += 1, fast reset) and returns the next most excited
-  // neuron, or -1.
-  int fire_and_find_next(int i);
+  // Decay, drive, noise and rate decay of a step in one pass over the panel (or, dense
+  // reference, Eigen's dense products); returns the most excited neuron or -1.
+  long integrate_impulse_step(const Drive& d, double ea, double el, double phi, double psi);
+  int most_excited() const;  // dense reference: active neuron furthest above threshold, or -1
+  // Emits a spike of neuron i (r_i += 1, fast reset, its column taken off every voltage)
+  // and returns the next most excited neuron, or -1: one pass over the panel.
+  long fire_and_find_next(long i);
+  void update_effective_thresholds();
+  bool float32() const { return !V32_.empty(); }
 
   NetworkConfig cfg_;
   Mat G_;
-  Mat Gt_;  // G^T stored column-major: G^T w is then N-long axpys (vectorises well)
+  Mat Gt_;  // paper-code only: G^T column-major, G^T w as N-long axpys
   Vec T_;
+  // Impulse mode's hot loop (network_kernels.hpp): G in blocks of kernels::kLanes neurons,
+  // thresholds with +inf for silenced neurons, in the precision of the voltages.
+  const kernels::KernelSet* kernels_;
+  std::vector<double> panel64_;
+  std::vector<float> panel32_, V32_, T32_, w32_, g32_;
+  Vec T_eff_;
   double dt_, a_, kappa_, reset_self_;
-  Vec V_, r_;
+  Vec V_, r_;  // V_: float64 voltages (float32 mode: V32_ instead, V_ only gives the shape)
   std::vector<int> spikes_;
   std::vector<char> active_;
   int n_active_;

@@ -22,6 +22,8 @@ enum class SpikeMode { Impulse, PaperCode };
 enum class FastWeights { Boerlin, PaperCode };
 enum class InitialRates { PinvStacked, PinvD };
 enum class VoltageLeak { Leaky, Compensated };
+// Voltages and decoder of the impulse-mode hot loop (docs/performance.md).
+enum class Precision { Float64, Float32 };
 // Fig. 3's desired state: represented by the network (x^D = Dbar r, Eqs. 19-24) or an input.
 enum class DesiredState { Decoded, Input };
 
@@ -70,6 +72,7 @@ struct NetworkConfig {
   VoltageLeak leak = VoltageLeak::Leaky;
   DesiredState desired_state = DesiredState::Decoded;
   int max_spikes_per_step = 0;   // 0: 4 N + 100
+  Precision precision = Precision::Float64;
   Vec state_scale;               // empty: none; else network coordinates xi = x / scale
   bool normalize_columns = false;  // decoder columns scaled to norm D_scale (Slijkhuis style)
   std::vector<Silencing> silencing;

@@ -39,6 +39,8 @@ inline const EnumTable<InitialRates> kInitialRatesNames = {{InitialRates::PinvSt
                                                            {InitialRates::PinvD, "pinv-D"}};
 inline const EnumTable<VoltageLeak> kLeakNames = {{VoltageLeak::Leaky, "leaky"},
                                                   {VoltageLeak::Compensated, "compensated"}};
+inline const EnumTable<Precision> kPrecisionNames = {{Precision::Float64, "float64"},
+                                                     {Precision::Float32, "float32"}};
 inline const EnumTable<DesiredState> kDesiredStateNames = {{DesiredState::Decoded, "decoded"},
                                                           {DesiredState::Input, "input"}};
 
