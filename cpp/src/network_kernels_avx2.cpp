@@ -6,6 +6,7 @@ namespace snnctrl {
 namespace kernels {
 namespace avx2 {
 constexpr const char* kLevelName = "avx2";
+constexpr int kVectorBytes = 32;
 #include "network_kernels_body.inc"
 }  // namespace avx2
 }  // namespace kernels

@@ -9,6 +9,7 @@ constexpr const char* kLevelName = "sse2";
 #else
 constexpr const char* kLevelName = "generic";
 #endif
+constexpr int kVectorBytes = 16;
 #include "network_kernels_body.inc"
 }  // namespace baseline
 }  // namespace kernels

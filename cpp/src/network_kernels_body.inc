@@ -3,27 +3,27 @@
 // lowers the same lane-wise operations to that level's instructions. It includes nothing:
 // no inline function shared with other files may be compiled here with wider instructions.
 
-typedef double F64Lanes __attribute__((vector_size(kLanes * sizeof(double))));
-typedef float F32Lanes __attribute__((vector_size(kLanes * sizeof(float))));
-typedef std::int64_t I64Lanes __attribute__((vector_size(kLanes * sizeof(std::int64_t))));
-typedef std::int32_t I32Lanes __attribute__((vector_size(kLanes * sizeof(std::int32_t))));
-
+// Vectors of the level's native width (kVectorBytes, set by the including file): a
+// block of kLanes neurons is kParts of them. Wider-than-native vector types would be
+// split by the compiler, badly.
 template <class S>
 struct Lanes;
 template <>
 struct Lanes<double> {
-  typedef F64Lanes V;
-  typedef I64Lanes I;
+  typedef double V __attribute__((vector_size(kVectorBytes)));
+  typedef std::int64_t I __attribute__((vector_size(kVectorBytes)));
   typedef std::int64_t Index;
-  static V from_f64(F64Lanes x) { return x; }
 };
 template <>
 struct Lanes<float> {
-  typedef F32Lanes V;
-  typedef I32Lanes I;
+  typedef float V __attribute__((vector_size(kVectorBytes)));
+  typedef std::int32_t I __attribute__((vector_size(kVectorBytes)));
   typedef std::int32_t Index;
-  static V from_f64(F64Lanes x) { return __builtin_convertvector(x, F32Lanes); }
 };
+template <class S>
+constexpr int kWidth = kVectorBytes / sizeof(S);  // lanes of one vector
+template <class S>
+constexpr int kParts = kLanes / kWidth<S>;        // vectors per block
 
 template <class L, class P>
 inline L load(const P* p) {
@@ -36,25 +36,51 @@ inline void store(P* p, const L& v) {
   __builtin_memcpy(p, &v, sizeof v);
 }
 
-// Per lane the first index of the largest margin > 0 seen so far (strict >, blocks in
-// increasing index order), reduced at the end to the smallest index of the largest margin.
+// gain x over the double lanes matching one vector of S (the rate and noise terms),
+// rounded to S; and x *= gain in place (the rate decay).
+inline Lanes<double>::V scaled_f64(const double* x, double gain, Lanes<double>::V) {
+  return load<Lanes<double>::V>(x) * gain;
+}
+inline Lanes<float>::V scaled_f64(const double* x, double gain, Lanes<float>::V) {
+  Lanes<float>::V out;
+  for (int l = 0; l < kWidth<float>; ++l) out[l] = static_cast<float>(x[l] * gain);
+  return out;
+}
+template <class S>
+inline void scale_f64(double* x, double gain) {
+  for (int l = 0; l < kWidth<S>; ++l) x[l] = x[l] * gain;
+}
+
+// Per lane the first index of the largest margin > 0 seen so far (strict >, neurons in
+// increasing order), reduced at the end to the smallest index of the largest margin.
 template <class S>
 struct ArgMax {
   typedef typename Lanes<S>::V V;
   typedef typename Lanes<S>::I I;
   V best = V{};
   I index = I{} - 1;
+  const I iota = make_iota();
+  static I make_iota() {
+    I v = I{};
+    for (int l = 0; l < kWidth<S>; ++l) v[l] = l;
+    return v;
+  }
   void add(V margin, long first) {
-    const I iota = {0, 1, 2, 3, 4, 5, 6, 7};
     const I idx = iota + static_cast<typename Lanes<S>::Index>(first);
     const auto gt = margin > best;
     best = gt ? margin : best;
     index = gt ? idx : index;
   }
+  // Lane-wise union with the arg-max of other neurons (either order of indices).
+  void merge(const ArgMax& o) {
+    const auto take = (o.best > best) | ((o.best == best) & (o.index < index));
+    best = take ? o.best : best;
+    index = take ? o.index : index;
+  }
   long result() const {
     S v = 0;
     long at = -1;
-    for (int l = 0; l < kLanes; ++l) {
+    for (int l = 0; l < kWidth<S>; ++l) {
       if (best[l] > v) {
         v = best[l];
         at = index[l];
@@ -66,9 +92,9 @@ struct ArgMax {
   }
 };
 
-// Neuron-major views of NB consecutive blocks starting at neuron `first`.
+// One block of kLanes neurons starting at neuron `first`.
 template <class S>
-struct Blocks {
+struct Block {
   const S* panel;  // the first block's weights
   S* V;
   const S* T;
@@ -77,60 +103,71 @@ struct Blocks {
   long first;
 };
 
-// c[q] = sum_j G_j w_j over block q, from 0 in row order (Eigen's GEMV order).
-template <int NB, class S>
-inline void weighted_rows(const S* panel, int m, const S* w, typename Lanes<S>::V (&c)[NB]) {
-  for (int q = 0; q < NB; ++q) c[q] = typename Lanes<S>::V{};
-  for (int j = 0; j < m; ++j)
-    for (int q = 0; q < NB; ++q)
-      c[q] = c[q] + load<typename Lanes<S>::V>(panel + (static_cast<long>(q) * m + j) * kLanes) * w[j];
+// c[p] = sum_j G_j w_j over part p of the block, from 0 in row order (Eigen's GEMV
+// order). The kParts sums are independent chains (their adds' latency overlaps) and
+// the panel is read strictly front to back.
+template <class S>
+inline void weighted_rows(const S* panel, int m, const S* w, typename Lanes<S>::V (&c)[kParts<S>]) {
+  typedef typename Lanes<S>::V V;
+  for (int p = 0; p < kParts<S>; ++p) c[p] = V{};
+  for (int j = 0; j < m; ++j) {
+    const S wj = w[j];
+    for (int p = 0; p < kParts<S>; ++p) c[p] = c[p] + load<V>(panel + j * kLanes + p * kWidth<S>) * wj;
+  }
 }
 
-template <int NB, class S>
-inline void step_blocks(const Blocks<S>& b, int m, const StepPass<S>& a, ArgMax<S>& am) {
+template <class S>
+inline void step_block(const Block<S>& b, int m, const StepPass<S>& a, ArgMax<S>& am) {
   typedef typename Lanes<S>::V V;
-  V c[NB];
-  weighted_rows<NB>(b.panel, m, a.w, c);
-  for (int q = 0; q < NB; ++q) {
-    const long o = static_cast<long>(q) * kLanes;
+  V c[kParts<S>];
+  weighted_rows(b.panel, m, a.w, c);
+  for (int p = 0; p < kParts<S>; ++p) {
+    const long o = static_cast<long>(p) * kWidth<S>;
     V v = load<V>(b.V + o) * a.decay;
-    v = v + c[q];
-    const F64Lanes r = load<F64Lanes>(b.r + o);
-    if (a.use_rate_gain) v = v + Lanes<S>::from_f64(r * a.rate_gain);
-    if (b.noise) v = v + Lanes<S>::from_f64(load<F64Lanes>(b.noise + o) * a.noise_gain);
+    v = v + c[p];
+    if (a.use_rate_gain) v = v + scaled_f64(b.r + o, a.rate_gain, v);
+    if (b.noise) v = v + scaled_f64(b.noise + o, a.noise_gain, v);
+    const V t = load<V>(b.T + o);  // loads before the stores: no 4 KiB aliasing stalls
     store(b.V + o, v);
-    store(b.r + o, r * a.rate_decay);
-    am.add(v - load<V>(b.T + o), b.first + o);
+    scale_f64<S>(b.r + o, a.rate_decay);
+    am.add(v - t, b.first + o);
   }
 }
 
-template <int NB, class S>
-inline void spike_blocks(const Blocks<S>& b, int m, const SpikePass<S>& a, ArgMax<S>& am) {
+template <class S>
+inline void spike_block(const Block<S>& b, int m, const SpikePass<S>& a, ArgMax<S>& am) {
   typedef typename Lanes<S>::V V;
-  V c[NB];
-  weighted_rows<NB>(b.panel, m, a.g, c);
-  for (int q = 0; q < NB; ++q) {
-    const long o = static_cast<long>(q) * kLanes;
-    const V v = load<V>(b.V + o) - c[q];
+  V c[kParts<S>];
+  weighted_rows(b.panel, m, a.g, c);
+  for (int p = 0; p < kParts<S>; ++p) {
+    const long o = static_cast<long>(p) * kWidth<S>;
+    const V v = load<V>(b.V + o) - c[p];
+    const V t = load<V>(b.T + o);  // before the store: no 4 KiB aliasing stall
     store(b.V + o, v);
-    am.add(v - load<V>(b.T + o), b.first + o);
+    am.add(v - t, b.first + o);
   }
 }
 
-// Drives a per-block operation over the panel: pairs of blocks (two independent add
-// chains), then a last full block, then the partial block through padded copies
-// (weights 0, T = +inf), so every neuron goes through the same lane code.
+// Drives a per-block operation over the panel: the full blocks as kSegments
+// interleaved runs of consecutive blocks (kSegments sequential streams in flight: one
+// stream alone leaves the memory bandwidth unused at large N; each segment keeps its own
+// arg-max, merged at the end), then the partial block through padded copies (weights 0,
+// T = +inf), so every neuron goes through the same lane code.
+constexpr long kSegments = 4;
+
 template <class S, class Op>
 long over_panel(const Panel<S>& p, S* V, const S* T, double* r, const double* noise, const Op& op) {
-  ArgMax<S> am;
   const long full = p.N / kLanes, stride = static_cast<long>(p.m) * kLanes;
   auto at = [&](long b) {
     const long k = b * kLanes;
-    return Blocks<S>{p.data + b * stride, V + k, T + k, r ? r + k : nullptr, noise ? noise + k : nullptr, k};
+    return Block<S>{p.data + b * stride, V + k, T + k, r ? r + k : nullptr, noise ? noise + k : nullptr, k};
   };
-  long b = 0;
-  for (; b + 2 <= full; b += 2) op.template run<2>(at(b), am);
-  for (; b < full; ++b) op.template run<1>(at(b), am);
+  ArgMax<S> am[kSegments];
+  const long per = full / kSegments;
+  for (long b = 0; b < per; ++b)
+    for (long g = 0; g < kSegments; ++g) op.run(at(g * per + b), am[g]);
+  ArgMax<S>& last = am[kSegments - 1];
+  for (long b = kSegments * per; b < full; ++b) op.run(at(b), last);
   const long k = full * kLanes, rest = p.N - k;
   if (rest > 0) {
     S Vt[kLanes] = {}, Tt[kLanes];
@@ -142,29 +179,28 @@ long over_panel(const Panel<S>& p, S* V, const S* T, double* r, const double* no
       if (r) rt[l] = r[k + l];
       if (noise) nt[l] = noise[k + l];
     }
-    op.template run<1>(Blocks<S>{p.data + full * stride, Vt, Tt, r ? rt : nullptr, noise ? nt : nullptr, k}, am);
+    op.run(Block<S>{p.data + full * stride, Vt, Tt, r ? rt : nullptr, noise ? nt : nullptr, k}, last);
     for (long l = 0; l < rest; ++l) {
       V[k + l] = Vt[l];
       if (r) r[k + l] = rt[l];
     }
   }
-  return am.result();
+  for (long g = 1; g < kSegments; ++g) am[0].merge(am[g]);
+  return am[0].result();
 }
 
 template <class S>
 struct StepOp {
   const StepPass<S>& a;
   int m;
-  template <int NB>
-  void run(const Blocks<S>& b, ArgMax<S>& am) const { step_blocks<NB>(b, m, a, am); }
+  void run(const Block<S>& b, ArgMax<S>& am) const { step_block(b, m, a, am); }
 };
 
 template <class S>
 struct SpikeOp {
   const SpikePass<S>& a;
   int m;
-  template <int NB>
-  void run(const Blocks<S>& b, ArgMax<S>& am) const { spike_blocks<NB>(b, m, a, am); }
+  void run(const Block<S>& b, ArgMax<S>& am) const { spike_block(b, m, a, am); }
 };
 
 template <class S>

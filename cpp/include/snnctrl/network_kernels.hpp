@@ -3,8 +3,9 @@
 //
 // Panel layout: neurons in blocks of kLanes; block b stores, row after row of G (m x N),
 // the kLanes weights of its neurons contiguously: data[(b m + j) kLanes + l] = G(j, b kLanes + l).
-// A pass reads the panel front to back once (one stream) and each neuron's m weights sit
-// in one or two cache lines. Padding lanes hold zero weights.
+// A pass reads the panel strictly front to back (one stream, what the prefetchers like),
+// and a block row is 8 AVX2 vectors of doubles: independent add chains. Padding lanes
+// hold zero weights.
 //
 // Reproducibility: every lane does the same IEEE operations in the same order at every
 // level (no FMA contraction, sums from 0 in row order j = 0..m-1, as Eigen's GEMV does),
@@ -16,7 +17,7 @@
 namespace snnctrl {
 namespace kernels {
 
-constexpr int kLanes = 8;
+constexpr int kLanes = 32;
 
 template <class S>
 struct Panel {

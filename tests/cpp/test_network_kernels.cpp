@@ -1,0 +1,167 @@
+// The fused kernels of network_kernels.hpp at every instruction-set level against a
+// plain scalar loop doing the documented operations in the documented order: bit for bit.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "snnctrl/network_isa.hpp"
+#include "snnctrl/network_kernels.hpp"
+#include "snnctrl/types.hpp"
+
+using namespace snnctrl;
+using kernels::kLanes;
+
+namespace {
+
+template <class S>
+struct Case {
+  long N;
+  int m;
+  std::vector<S> G;  // m x N, column k = neuron k
+  std::vector<S> panel, V, T, w;
+  std::vector<double> r, noise;
+
+  Case(long n, int rows, unsigned seed) : N(n), m(rows) {
+    std::mt19937_64 gen(seed);
+    std::normal_distribution<double> normal;
+    G.resize(static_cast<std::size_t>(m * N));
+    for (auto& g : G) g = static_cast<S>(normal(gen));
+    for (long k = 0; k < N; ++k) {
+      V.push_back(static_cast<S>(normal(gen)));
+      T.push_back(static_cast<S>(0.5 + 0.1 * normal(gen)));
+      r.push_back(std::abs(normal(gen)));
+      noise.push_back(normal(gen));
+    }
+    for (int j = 0; j < m; ++j) w.push_back(static_cast<S>(normal(gen)));
+    if (N > 3) T[N / 3] = std::numeric_limits<S>::infinity();  // a silenced neuron
+    // Ties: three identical neurons far above threshold, the smallest index must win.
+    if (N > 6) {
+      for (long k : {N - 1, N / 2 + 1, long(2)}) {
+        for (int j = 0; j < m; ++j) G[k * m + j] = G[2 * m + j];
+        V[k] = S(50);
+        T[k] = S(1);
+        r[k] = r[2];
+        noise[k] = noise[2];
+      }
+    }
+    panel.assign(static_cast<std::size_t>((N + kLanes - 1) / kLanes * m * kLanes), S(0));
+    for (long k = 0; k < N; ++k)
+      for (int j = 0; j < m; ++j) panel[((k / kLanes) * m + j) * kLanes + k % kLanes] = G[k * m + j];
+  }
+  kernels::Panel<S> view() const { return {panel.data(), N, m}; }
+  S column_sum(long k, const S* x) const {
+    S c = 0;
+    for (int j = 0; j < m; ++j) c = c + G[k * m + j] * x[j];
+    return c;
+  }
+};
+
+template <class S>
+S from_f64(double x) {
+  return static_cast<S>(x);
+}
+
+template <class S>
+long argmax(const std::vector<S>& V, const std::vector<S>& T) {
+  long best = -1;
+  S margin = 0;
+  for (std::size_t k = 0; k < V.size(); ++k)
+    if (V[k] - T[k] > margin) margin = V[k] - T[k], best = static_cast<long>(k);
+  return best;
+}
+
+template <class S>
+void check_level(const kernels::KernelSet& ks, long N, int m, bool with_extras) {
+  Case<S> c(N, m, static_cast<unsigned>(N * 31 + m));
+  // Reference step.
+  std::vector<S> V = c.V;
+  std::vector<double> r = c.r;
+  const S decay = S(0.93);
+  const double rate_gain = 0.37, noise_gain = 0.21, rate_decay = 0.99;
+  for (long k = 0; k < N; ++k) {
+    S v = V[k] * decay;
+    v = v + c.column_sum(k, c.w.data());
+    if (with_extras) v = v + from_f64<S>(rate_gain * r[k]);
+    if (with_extras) v = v + from_f64<S>(noise_gain * c.noise[k]);
+    V[k] = v;
+    r[k] = r[k] * rate_decay;
+  }
+  const long expect_step = argmax(V, c.T);
+  kernels::StepPass<S> a;
+  a.V = c.V.data();
+  a.r = c.r.data();
+  a.T = c.T.data();
+  a.noise = with_extras ? c.noise.data() : nullptr;
+  a.w = c.w.data();
+  a.decay = decay;
+  a.use_rate_gain = with_extras;
+  a.rate_gain = rate_gain;
+  a.noise_gain = noise_gain;
+  a.rate_decay = rate_decay;
+  long got;
+  if constexpr (sizeof(S) == 8)
+    got = ks.step_f64(c.view(), a);
+  else
+    got = ks.step_f32(c.view(), a);
+  EXPECT_EQ(got, expect_step) << ks.name << " N " << N << " m " << m;
+  EXPECT_EQ(c.V, V) << ks.name << " N " << N;
+  EXPECT_EQ(c.r, r) << ks.name << " N " << N;
+  if (N > 6) EXPECT_EQ(got, 2) << "ties go to the smallest index";
+  // Reference spike of neuron 0's column.
+  std::vector<S> g(c.G.begin(), c.G.begin() + m);
+  for (long k = 0; k < N; ++k) V[k] = V[k] - c.column_sum(k, g.data());
+  kernels::SpikePass<S> s;
+  s.V = c.V.data();
+  s.T = c.T.data();
+  s.g = g.data();
+  if constexpr (sizeof(S) == 8)
+    got = ks.spike_f64(c.view(), s);
+  else
+    got = ks.spike_f32(c.view(), s);
+  EXPECT_EQ(got, argmax(V, c.T)) << ks.name << " N " << N;
+  EXPECT_EQ(c.V, V) << ks.name << " N " << N;
+}
+
+class RestoreLevel : public ::testing::Test {
+ protected:
+  std::string before_ = isa_level();
+  ~RestoreLevel() override { set_isa_level(before_); }
+};
+
+}  // namespace
+
+TEST_F(RestoreLevel, EveryLevelMatchesTheScalarDefinitionBitForBit) {
+  ASSERT_FALSE(isa_levels().empty());
+  for (const std::string& level : isa_levels()) {
+    set_isa_level(level);
+    const kernels::KernelSet& ks = kernels::active_kernels();
+    ASSERT_EQ(std::string(ks.name), level);
+    for (long N : {1L, 5L, 8L, 9L, 16L, 23L, 40L, 67L, 350L})
+      for (int m : {2, 6, 12})
+        for (bool extras : {false, true}) {
+          check_level<double>(ks, N, m, extras);
+          check_level<float>(ks, N, m, extras);
+        }
+  }
+}
+
+TEST_F(RestoreLevel, NoNeuronAboveThresholdGivesMinusOne) {
+  for (const std::string& level : isa_levels()) {
+    set_isa_level(level);
+    Case<double> c(20, 6, 1);
+    for (auto& t : c.T) t = 1e9;
+    kernels::SpikePass<double> s;
+    s.V = c.V.data();
+    s.T = c.T.data();
+    s.g = c.w.data();
+    EXPECT_EQ(kernels::active_kernels().spike_f64(c.view(), s), -1) << level;
+  }
+}
+
+TEST_F(RestoreLevel, UnknownLevelIsAnInvalidArgument) {
+  EXPECT_THROW(set_isa_level("avx9"), InvalidArgument);
+  EXPECT_EQ(isa_level(), before_);
+}
