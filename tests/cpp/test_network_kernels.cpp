@@ -125,15 +125,15 @@ void check_level(const kernels::KernelSet& ks, long N, int m, bool with_extras) 
   EXPECT_EQ(c.V, V) << ks.name << " N " << N;
 }
 
-class RestoreLevel : public ::testing::Test {
+class NetworkKernels : public ::testing::Test {
  protected:
   std::string before_ = isa_level();
-  ~RestoreLevel() override { set_isa_level(before_); }
+  ~NetworkKernels() override { set_isa_level(before_); }
 };
 
 }  // namespace
 
-TEST_F(RestoreLevel, EveryLevelMatchesTheScalarDefinitionBitForBit) {
+TEST_F(NetworkKernels, EveryLevelMatchesTheScalarDefinitionBitForBit) {
   ASSERT_FALSE(isa_levels().empty());
   for (const std::string& level : isa_levels()) {
     set_isa_level(level);
@@ -148,7 +148,7 @@ TEST_F(RestoreLevel, EveryLevelMatchesTheScalarDefinitionBitForBit) {
   }
 }
 
-TEST_F(RestoreLevel, NoNeuronAboveThresholdGivesMinusOne) {
+TEST_F(NetworkKernels, NoNeuronAboveThresholdGivesMinusOne) {
   for (const std::string& level : isa_levels()) {
     set_isa_level(level);
     Case<double> c(20, 6, 1);
@@ -161,7 +161,7 @@ TEST_F(RestoreLevel, NoNeuronAboveThresholdGivesMinusOne) {
   }
 }
 
-TEST_F(RestoreLevel, UnknownLevelIsAnInvalidArgument) {
+TEST_F(NetworkKernels, UnknownLevelIsAnInvalidArgument) {
   EXPECT_THROW(set_isa_level("avx9"), InvalidArgument);
   EXPECT_EQ(isa_level(), before_);
 }
