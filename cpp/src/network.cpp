@@ -86,6 +86,7 @@ SpikeCodingNetwork::SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thre
   // the cap only turns a runaway network into an error instead of a hang.
   // Default 4 N + 100: an outlier of 200 sigma on the rendezvous needs about N / 2.
   cap_ = cfg_.max_spikes_per_step > 0 ? cfg_.max_spikes_per_step : static_cast<int>(std::min<long>(4 * N + 100, 1L << 30));
+  spikes_.reserve(static_cast<std::size_t>(std::min<long>(cap_, 4 * N + 100)));  // no growth in the loop
   if (cfg_.dense_reference) dense_GtG_ = G_.transpose() * G_;
   if (cfg_.spike_mode == SpikeMode::PaperCode) Gt_ = G_.transpose();
   kernels_ = &kernels::active_kernels();

@@ -1,0 +1,43 @@
+// The impulse-mode step allocates nothing once the network is built: malloc is counted
+// by interposing it in this test binary (glibc: __libc_malloc is the real one).
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "snnctrl/network.hpp"
+
+#if defined(__GLIBC__)
+namespace {
+unsigned long g_mallocs = 0;
+}
+extern "C" void* __libc_malloc(std::size_t);
+extern "C" void* malloc(std::size_t n) {
+  ++g_mallocs;
+  return __libc_malloc(n);
+}
+
+using namespace snnctrl;
+
+TEST(NetworkAllocations, ImpulseStepsAllocateNothing) {
+  for (Precision precision : {Precision::Float64, Precision::Float32}) {
+    NetworkConfig cfg;
+    cfg.N = 203;  // not a multiple of the kernels' block
+    cfg.voltage_noise = 0.002;
+    cfg.precision = precision;
+    Mat G = Mat::Random(4, cfg.N) * 0.5;
+    const Vec T = spike_thresholds(G, cfg.lam, cfg.mu, cfg.nu, 2.0);
+    SpikeCodingNetwork net(cfg, G, T, 0.01, 5);
+    net.set_rates(Vec::Zero(cfg.N));
+    const Drive d{Vec::Constant(4, 3.0), Mat::Identity(4, 4) * -0.5, Mat()};
+    for (long k = 0; k < 50; ++k) net.step(d, k);  // warm-up: the spike list reaches its size
+    long spikes = 0;
+    const unsigned long before = g_mallocs;
+    for (long k = 50; k < 250; ++k) {
+      net.step(d, k);
+      spikes += static_cast<long>(net.last_spikes().size());
+    }
+    EXPECT_EQ(g_mallocs - before, 0u);
+    EXPECT_GT(spikes, 0);  // the loop really ran the spike passes
+  }
+}
+#endif
