@@ -103,48 +103,56 @@ struct Block {
   long first;
 };
 
-// c[p] = sum_j G_j w_j over part p of the block, from 0 in row order (Eigen's GEMV
-// order). The kParts sums are independent chains (their adds' latency overlaps) and
-// the panel is read strictly front to back.
+// At most 8 vectors accumulate at once (16 registers: accumulators, a load, w_j), so a
+// block of kParts vectors is done in chunks of kChunk parts.
 template <class S>
-inline void weighted_rows(const S* panel, int m, const S* w, typename Lanes<S>::V (&c)[kParts<S>]) {
+constexpr int kChunk = kParts<S> < 8 ? kParts<S> : 8;
+
+// c[p] = sum_j G_j w_j over parts p0 .. p0 + kChunk of the block, from 0 in row order
+// (Eigen's GEMV order). The kChunk sums are independent add chains.
+template <class S>
+inline void weighted_rows(const S* panel, int m, const S* w, int p0, typename Lanes<S>::V (&c)[kChunk<S>]) {
   typedef typename Lanes<S>::V V;
-  for (int p = 0; p < kParts<S>; ++p) c[p] = V{};
+  for (int p = 0; p < kChunk<S>; ++p) c[p] = V{};
   for (int j = 0; j < m; ++j) {
     const S wj = w[j];
-    for (int p = 0; p < kParts<S>; ++p) c[p] = c[p] + load<V>(panel + j * kLanes + p * kWidth<S>) * wj;
+    for (int p = 0; p < kChunk<S>; ++p) c[p] = c[p] + load<V>(panel + j * kLanes + (p0 + p) * kWidth<S>) * wj;
   }
 }
 
 template <class S>
 inline void step_block(const Block<S>& b, int m, const StepPass<S>& a, ArgMax<S>& am) {
   typedef typename Lanes<S>::V V;
-  V c[kParts<S>];
-  weighted_rows(b.panel, m, a.w, c);
-  for (int p = 0; p < kParts<S>; ++p) {
-    const long o = static_cast<long>(p) * kWidth<S>;
-    V v = load<V>(b.V + o) * a.decay;
-    v = v + c[p];
-    if (a.use_rate_gain) v = v + scaled_f64(b.r + o, a.rate_gain, v);
-    if (b.noise) v = v + scaled_f64(b.noise + o, a.noise_gain, v);
-    const V t = load<V>(b.T + o);  // loads before the stores: no 4 KiB aliasing stalls
-    store(b.V + o, v);
-    scale_f64<S>(b.r + o, a.rate_decay);
-    am.add(v - t, b.first + o);
+  for (int p0 = 0; p0 < kParts<S>; p0 += kChunk<S>) {
+    V c[kChunk<S>];
+    weighted_rows(b.panel, m, a.w, p0, c);
+    for (int p = 0; p < kChunk<S>; ++p) {
+      const long o = static_cast<long>(p0 + p) * kWidth<S>;
+      V v = load<V>(b.V + o) * a.decay;
+      v = v + c[p];
+      if (a.use_rate_gain) v = v + scaled_f64(b.r + o, a.rate_gain, v);
+      if (b.noise) v = v + scaled_f64(b.noise + o, a.noise_gain, v);
+      const V t = load<V>(b.T + o);  // loads before the stores: no 4 KiB aliasing stalls
+      store(b.V + o, v);
+      scale_f64<S>(b.r + o, a.rate_decay);
+      am.add(v - t, b.first + o);
+    }
   }
 }
 
 template <class S>
 inline void spike_block(const Block<S>& b, int m, const SpikePass<S>& a, ArgMax<S>& am) {
   typedef typename Lanes<S>::V V;
-  V c[kParts<S>];
-  weighted_rows(b.panel, m, a.g, c);
-  for (int p = 0; p < kParts<S>; ++p) {
-    const long o = static_cast<long>(p) * kWidth<S>;
-    const V v = load<V>(b.V + o) - c[p];
-    const V t = load<V>(b.T + o);  // before the store: no 4 KiB aliasing stall
-    store(b.V + o, v);
-    am.add(v - t, b.first + o);
+  for (int p0 = 0; p0 < kParts<S>; p0 += kChunk<S>) {
+    V c[kChunk<S>];
+    weighted_rows(b.panel, m, a.g, p0, c);
+    for (int p = 0; p < kChunk<S>; ++p) {
+      const long o = static_cast<long>(p0 + p) * kWidth<S>;
+      const V v = load<V>(b.V + o) - c[p];
+      const V t = load<V>(b.T + o);  // before the store: no 4 KiB aliasing stall
+      store(b.V + o, v);
+      am.add(v - t, b.first + o);
+    }
   }
 }
 
