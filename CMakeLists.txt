@@ -28,7 +28,7 @@ target_compile_options(snnctrl_core PRIVATE -Wall -Wextra)
 # The network kernels, one file per instruction-set level, chosen at run time
 # (network_kernels.hpp). No FMA contraction: every level rounds the same.
 set_source_files_properties(cpp/src/network_kernels_baseline.cpp cpp/src/network_kernels_avx2.cpp
-  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-Wno-psabi")
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-Wno-psabi" SKIP_UNITY_BUILD_INCLUSION ON)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   set_source_files_properties(cpp/src/network_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-Wno-psabi;-mavx2")
 endif()

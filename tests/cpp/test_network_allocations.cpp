@@ -6,7 +6,17 @@
 
 #include "snnctrl/network.hpp"
 
-#if defined(__GLIBC__)
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+#define SNNCTRL_MALLOC_INTERCEPTED 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define SNNCTRL_MALLOC_INTERCEPTED 1
+#endif
+
+// Sanitizers own malloc themselves; there the count is left to the plain build.
+#if defined(__GLIBC__) && !defined(SNNCTRL_MALLOC_INTERCEPTED)
 namespace {
 unsigned long g_mallocs = 0;
 }
