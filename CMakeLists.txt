@@ -21,6 +21,10 @@ add_library(snnctrl_core STATIC
   cpp/src/scenario_build.cpp cpp/src/plant.cpp cpp/src/filters.cpp
   cpp/src/network.cpp cpp/src/methods.cpp cpp/src/controllers.cpp cpp/src/closed_loop.cpp
   cpp/src/loop_rules.cpp cpp/src/orbit.cpp cpp/src/network_scale.cpp)
+# The normal generator's block kernels (scalar, AVX2 chosen at run time: rng.cpp).
+target_sources(snnctrl_core PRIVATE cpp/src/normal_kernels.cpp)
+# The published code's network step (spike_mode = "paper-code").
+target_sources(snnctrl_core PRIVATE cpp/src/network_paper_code.cpp)
 target_include_directories(snnctrl_core PUBLIC cpp/include)
 target_link_libraries(snnctrl_core PUBLIC Eigen3::Eigen)
 target_compile_options(snnctrl_core PRIVATE -Wall -Wextra)

@@ -1,6 +1,10 @@
 #include "snnctrl/rng.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
+
+#include "normal_kernels.hpp"
 
 namespace snnctrl {
 
@@ -12,6 +16,19 @@ std::uint64_t splitmix64(std::uint64_t& x) {
   return z ^ (z >> 31);
 }
 std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+// One xoshiro256** step on s.
+inline std::uint64_t xoshiro_next(std::array<std::uint64_t, 4>& s) {
+  const std::uint64_t result = rotl(s[1] * 5, 7) * 9;
+  const std::uint64_t t = s[1] << 17;
+  s[2] ^= s[0];
+  s[3] ^= s[1];
+  s[1] ^= s[2];
+  s[0] ^= s[3];
+  s[2] ^= t;
+  s[3] = rotl(s[3], 45);
+  return result;
+}
+double unit_open(std::uint64_t bits) { return (static_cast<double>(bits >> 11) + 0.5) * 0x1.0p-53; }
 }  // namespace
 
 Rng::Rng(std::uint64_t seed, Stream stream) {
@@ -19,79 +36,108 @@ Rng::Rng(std::uint64_t seed, Stream stream) {
   for (auto& w : s_) w = splitmix64(x);
 }
 
-std::uint64_t Rng::next_u64() {
-  const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;
-  const std::uint64_t t = s_[1] << 17;
-  s_[2] ^= s_[0];
-  s_[3] ^= s_[1];
-  s_[1] ^= s_[2];
-  s_[0] ^= s_[3];
-  s_[2] ^= t;
-  s_[3] = rotl(s_[3], 45);
-  return result;
-}
+std::uint64_t Rng::next_u64() { return xoshiro_next(s_); }
 
-double Rng::uniform() { return (static_cast<double>(next_u64() >> 11) + 0.5) * 0x1.0p-53; }
+double Rng::uniform() { return unit_open(next_u64()); }
 
 double Rng::normal() {
   const double u1 = uniform(), u2 = uniform();
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
 }
 
-// Layer edges x_i of a 128-layer ziggurat for the half normal exp(-x^2/2):
-// x_1 = R, each layer has area V, x_0 = V / f(R) is the base layer's virtual width.
-struct ZigguratTables {
-  static constexpr int kLayers = 128;
-  static constexpr double kR = 3.442619855899;
-  static constexpr double kV = 9.91256303526217e-3;
-  double x[kLayers + 1];
-  double ratio[kLayers];  // x_{i+1} / x_i: below it a point is inside the next layer's box
-  ZigguratTables() {
-    double f = std::exp(-0.5 * kR * kR);
-    x[0] = kV / f;
-    x[1] = kR;
-    x[kLayers] = 0.0;
-    for (int i = 2; i < kLayers; ++i) {
-      x[i] = std::sqrt(-2.0 * std::log(kV / x[i - 1] + f));
-      f = std::exp(-0.5 * x[i] * x[i]);
-    }
-    for (int i = 0; i < kLayers; ++i) ratio[i] = x[i + 1] / x[i];
+namespace {
+
+using detail::ZigguratTables;
+
+// The draw that missed the layer's box: the tail beyond R (Marsaglia's exponential
+// rejection) or the wedge test. Further draws come from `draws`; false means rejected
+// (the next draw starts a new attempt).
+template <class Draws>
+bool ziggurat_slow_path(std::uint64_t bits, const ZigguratTables& z, Draws& draws, double& out) {
+  const int layer = static_cast<int>(bits & 0x7F);
+  const double u = 2.0 * unit_open(bits) - 1.0;
+  if (layer == 0) {
+    double a, b;
+    do {
+      a = std::log(unit_open(draws())) / ZigguratTables::kR;
+      b = std::log(unit_open(draws()));
+    } while (-2.0 * b < a * a);
+    out = u < 0 ? a - ZigguratTables::kR : ZigguratTables::kR - a;
+    return true;
   }
+  const double x = u * z.x[layer];
+  const double f_here = std::exp(-0.5 * (z.x[layer] * z.x[layer] - x * x));
+  const double f_next = std::exp(-0.5 * (z.x[layer + 1] * z.x[layer + 1] - x * x));
+  if (f_next + unit_open(draws()) * (f_here - f_next) < 1.0) {
+    out = x;
+    return true;
+  }
+  return false;
+}
+
+// Draws for the slow path inside fill_normal: the block's unused words first, then the
+// generator itself. `next` ends as the index after the last word taken.
+struct BlockDraws {
+  const std::uint64_t* bits;
+  long next, end;
+  Rng& rng;
+  std::uint64_t operator()() { return next < end ? bits[next++] : (++next, rng.next_u64()); }
 };
 
-namespace {
-const ZigguratTables& ziggurat() {
-  static const ZigguratTables t;
-  return t;
+#if defined(__GNUC__) || defined(__clang__)
+int trailing_zeros(std::uint64_t w) { return __builtin_ctzll(w); }
+#else
+int trailing_zeros(std::uint64_t w) {
+  int k = 0;
+  while (!(w & 1)) w >>= 1, ++k;
+  return k;
 }
+#endif
+
 }  // namespace
 
-double Rng::normal_ziggurat() { return normal_ziggurat_with(ziggurat()); }
-
-void Rng::fill_normal(double* out, long n) {
-  const ZigguratTables& z = ziggurat();  // one guard check per vector, not per draw
-  for (long i = 0; i < n; ++i) out[i] = normal_ziggurat_with(z);
-}
-
-inline double Rng::normal_ziggurat_with(const ZigguratTables& z) {
+double Rng::normal_ziggurat() {
+  const ZigguratTables& z = detail::ziggurat();
+  auto draws = [this] { return next_u64(); };
   for (;;) {
     const std::uint64_t bits = next_u64();
     const int layer = static_cast<int>(bits & 0x7F);
-    const double u = 2.0 * ((static_cast<double>(bits >> 11) + 0.5) * 0x1.0p-53) - 1.0;
+    const double u = 2.0 * unit_open(bits) - 1.0;
     if (std::abs(u) < z.ratio[layer]) return u * z.x[layer];
-    if (layer == 0) {
-      // Tail beyond R (Marsaglia's exponential rejection).
-      double a, b;
-      do {
-        a = std::log(uniform()) / ZigguratTables::kR;
-        b = std::log(uniform());
-      } while (-2.0 * b < a * a);
-      return u < 0 ? a - ZigguratTables::kR : ZigguratTables::kR - a;
+    double out;
+    if (ziggurat_slow_path(bits, z, draws, out)) return out;
+  }
+}
+
+void Rng::fill_normal(double* out, long n) {
+  constexpr long kBlock = 256;
+  const ZigguratTables& z = detail::ziggurat();
+  const detail::CandidateKernel kernel = detail::candidate_kernel();
+  std::uint64_t bits[kBlock], accept[kBlock / 64];
+  double cand[kBlock];
+  long produced = 0;
+  while (produced < n) {
+    // Every normal takes at least one draw: a block of the normals still wanted never
+    // takes a draw the one-at-a-time generator would not.
+    const long want = std::min(n - produced, kBlock);
+    std::array<std::uint64_t, 4> st = s_;  // a local copy stays in registers (bits[] may alias s_)
+    for (long j = 0; j < want; ++j) bits[j] = xoshiro_next(st);
+    s_ = st;
+    kernel(bits, want, cand, accept);
+    long j = 0;
+    while (j < want) {
+      const int shift = static_cast<int>(j & 63);
+      const std::uint64_t missed = ~(accept[j >> 6] >> shift);  // bits past the word's end count as missed
+      const long run = std::min<long>(missed ? trailing_zeros(missed) : 64, want - j);
+      std::memcpy(out + produced, cand + j, sizeof(double) * run);
+      produced += run;
+      j += run;
+      if (j >= want || ((accept[j >> 6] >> (j & 63)) & 1)) continue;  // block end, or only a word end
+      BlockDraws draws{bits, j + 1, want, *this};
+      double v;
+      if (ziggurat_slow_path(bits[j], z, draws, v)) out[produced++] = v;
+      j = draws.next;
     }
-    const double x = u * z.x[layer];
-    const double f_here = std::exp(-0.5 * (z.x[layer] * z.x[layer] - x * x));
-    const double f_next = std::exp(-0.5 * (z.x[layer + 1] * z.x[layer + 1] - x * x));
-    if (f_next + uniform() * (f_here - f_next) < 1.0) return x;
   }
 }
 

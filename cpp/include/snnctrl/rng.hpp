@@ -9,8 +9,6 @@
 
 namespace snnctrl {
 
-struct ZigguratTables;
-
 enum class Stream : std::uint64_t {
   PlantNoise = 1,
   SensorNoise = 2,
@@ -25,7 +23,10 @@ enum class Stream : std::uint64_t {
 // (one normal per two uniforms, no cached state, so the state is just four words);
 // vectors are filled by the ziggurat method (Marsaglia and Tsang 2000, 128 layers
 // with Doornik's constants): one 64-bit draw per normal in ~99 % of cases, the hot
-// path of the network's voltage noise.
+// path of the network's voltage noise. fill_normal draws a block of 64-bit words, turns
+// them into candidates at once (SIMD where the CPU has it) and walks them in order,
+// taking the rare slow-path draws from the same block: the same numbers, and the same
+// generator state afterwards, as one normal_ziggurat() after the other.
 class Rng {
  public:
   Rng(std::uint64_t seed, Stream stream);
@@ -40,8 +41,16 @@ class Rng {
   void set_state(const std::array<std::uint64_t, 4>& s) { s_ = s; }
 
  private:
-  double normal_ziggurat_with(const ZigguratTables& z);
   std::array<std::uint64_t, 4> s_;
 };
+
+// Instruction-set level of fill_normal's block kernel. Every level gives the same
+// numbers bit for bit (docs/performance-rng-sweep.md); the best the CPU has is used
+// unless the environment variable SNNCTRL_SIMD=scalar asks for the portable one.
+enum class SimdLevel { Scalar = 0, Avx2 = 1 };
+SimdLevel normal_kernel_level();
+// Forces a level (tests, benchmarks); false, and nothing changed, if the CPU or the
+// build lacks it.
+bool set_normal_kernel_level(SimdLevel level);
 
 }  // namespace snnctrl
