@@ -1,6 +1,7 @@
 #include "snnctrl/filters.hpp"
 
 #include <cmath>
+#include <vector>
 
 namespace snnctrl {
 
@@ -64,13 +65,66 @@ FilterPropagator exact_filter_propagator(const Mat& A, const Mat& B, const Mat& 
   return {E.topLeftCorner(n, n), E.block(0, n, n, m), E.block(0, n + m, n, p)};
 }
 
+namespace {
+
+// C = A B for n x n column-major arrays, each sum in ascending k from 0 (the order of
+// Eigen's coefficient-based product, which it uses for these sizes).
+void multiply(const double* A, const double* B, double* C, long n) {
+  for (long j = 0; j < n; ++j)
+    for (long i = 0; i < n; ++i) {
+      double sum = 0.0;
+      for (long k = 0; k < n; ++k) sum = sum + A[i + k * n] * B[k + j * n];
+      C[i + j * n] = sum;
+    }
+}
+
+// C = A B^T.
+void multiply_transposed(const double* A, const double* B, double* C, long n) {
+  for (long j = 0; j < n; ++j)
+    for (long i = 0; i < n; ++i) {
+      double sum = 0.0;
+      for (long k = 0; k < n; ++k) sum = sum + A[i + k * n] * B[j + k * n];
+      C[i + j * n] = sum;
+    }
+}
+
+}  // namespace
+
 Mat riccati_rk4(const Mat& A, const Mat& Q, const Mat& S, const Mat& P, double h) {
-  auto f = [&](const Mat& p) -> Mat { return A * p + p * A.transpose() + Q - p * S * p; };
-  const Mat k1 = h * f(P);
-  const Mat k2 = h * f(P + 0.5 * k1);
-  const Mat k3 = h * f(P + 0.5 * k2);
-  const Mat k4 = h * f(P + k3);
-  return P + (k1 + 2 * k2 + 2 * k3 + k4) / 6.0;
+  const long n = P.rows(), nn = n * n;
+  if (3 * n >= 20) {
+    // Eigen multiplies blocked from here on (EIGEN_GEMM_TO_COEFFBASED_THRESHOLD): keep
+    // its expression, and so its numbers.
+    auto f = [&](const Mat& p) -> Mat { return A * p + p * A.transpose() + Q - p * S * p; };
+    const Mat k1 = h * f(P);
+    const Mat k2 = h * f(P + 0.5 * k1);
+    const Mat k3 = h * f(P + 0.5 * k2);
+    const Mat k4 = h * f(P + k3);
+    return P + (k1 + 2 * k2 + 2 * k3 + k4) / 6.0;
+  }
+  // k_s = h f(P_s), f(p) = ((A p + p A^T) + Q) - (p S) p, written out over plain arrays
+  // (one allocation instead of ~40 temporaries); every element sees the operations of
+  // the Eigen expression it replaces, in its order (tests/cpp/test_filters.cpp).
+  Mat out(n, n);
+  std::vector<double> work(8 * nn);
+  double *arg = work.data(), *ap = arg + nn, *pa = ap + nn, *ps = pa + nn, *psp = ps + nn;
+  double* k[4] = {psp + nn, psp + 2 * nn, psp + 3 * nn, psp + 4 * nn};
+  const double *a = A.data(), *q = Q.data(), *sm = S.data(), *p0 = P.data();
+  for (int st = 0; st < 4; ++st) {
+    const double* x = p0;  // the stage's argument: P, P + k1 / 2, P + k2 / 2, P + k3
+    if (st > 0) {
+      for (long e = 0; e < nn; ++e) arg[e] = st == 3 ? p0[e] + k[2][e] : p0[e] + 0.5 * k[st - 1][e];
+      x = arg;
+    }
+    multiply(a, x, ap, n);
+    multiply_transposed(x, a, pa, n);
+    multiply(x, sm, ps, n);
+    multiply(ps, x, psp, n);
+    for (long e = 0; e < nn; ++e) k[st][e] = h * (((ap[e] + pa[e]) + q[e]) - psp[e]);
+  }
+  double* o = out.data();
+  for (long e = 0; e < nn; ++e) o[e] = p0[e] + (((k[0][e] + 2 * k[1][e]) + 2 * k[2][e]) + k[3][e]) / 6.0;
+  return out;
 }
 
 Estimator::Estimator(FilterKind kind, const LinearModel& m, const Scenario& s)

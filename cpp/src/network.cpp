@@ -132,48 +132,7 @@ void SpikeCodingNetwork::step_impulse(const Drive& d, long step_index) {
   }
 }
 
-void SpikeCodingNetwork::step_paper_code(const Drive& d) {
-  // Published code: s held from the previous threshold check, r frozen in the RK4 of V,
-  // a fresh noise draw at every stage, then RK4 of r' = -lambda r + s.
-  const double h = dt_, lam = cfg_.lam;
-  const long N = V_.size();
-  Vec s = Vec::Zero(N);
-  for (int i : spikes_) s(i) = 1.0;
-  Vec drive = Vec::Zero(N);
-  add_drive(d, 1.0, 1.0, drive);
-  if (!spikes_.empty()) {
-    drive -= cfg_.dense_reference ? Vec(dense_GtG_ * s) : Vec(G_.transpose() * (G_ * s));
-    drive -= reset_self_ * s;
-  }
-  const double sigma = cfg_.voltage_noise;
-  auto f = [&](const Vec& v) -> Vec {
-    Vec out = -lam * v + drive;
-    if (sigma > 0) {
-      rng_.fill_normal(buffer_.data(), N);
-      out += sigma * buffer_;
-    }
-    return out;
-  };
-  const Vec k1 = h * f(V_);
-  const Vec k2 = h * f(V_ + 0.5 * k1);
-  const Vec k3 = h * f(V_ + 0.5 * k2);
-  const Vec k4 = h * f(V_ + k3);
-  V_ += (k1 + 2 * k2 + 2 * k3 + k4) / 6.0;
-  spikes_.clear();
-  s.setZero();
-  for (long i = 0; i < N; ++i)
-    if (active_[i] && V_(i) >= T_(i)) {
-      spikes_.push_back(static_cast<int>(i));
-      s(i) = 1.0;
-    }
-  auto g = [&](const Vec& r) -> Vec { return -lam * r + s; };
-  const Vec q1 = h * g(r_);
-  const Vec q2 = h * g(r_ + 0.5 * q1);
-  const Vec q3 = h * g(r_ + 0.5 * q2);
-  const Vec q4 = h * g(r_ + q3);
-  r_ += (q1 + 2 * q2 + 2 * q3 + q4) / 6.0;
-  y_.noalias() = G_ * r_;
-}
+// step_paper_code: network_paper_code.cpp
 
 void SpikeCodingNetwork::restore(const State& s) {
   V_ = s.V;

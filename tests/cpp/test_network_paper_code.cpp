@@ -1,0 +1,142 @@
+// step_paper_code (one fused pass per RK4 stage) against the Eigen expressions it
+// replaced, written out here as the reference: the same numbers bit for bit.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "snnctrl/network.hpp"
+
+using namespace snnctrl;
+
+namespace {
+
+struct Setup {
+  NetworkConfig cfg;
+  Mat G;
+  Vec T;
+  double dt = 0.05;
+};
+
+// The published-code step as it was written with Eigen temporaries (network.cpp before
+// network_paper_code.cpp), on a saved network state.
+void reference_step(const Setup& u, const Drive& d, SpikeCodingNetwork::State& st) {
+  const NetworkConfig& cfg = u.cfg;
+  const Mat& G = u.G;
+  const Mat Gt = G.transpose();
+  const long N = G.cols();
+  const bool compensated = cfg.leak == VoltageLeak::Compensated;
+  const double kappa = compensated ? cfg.mu * std::pow(cfg.lam, 3) : 0.0;
+  const double reset_self = cfg.fast_weights == FastWeights::Boerlin ? cfg.mu * cfg.lam * cfg.lam : 0.0;
+  const double h = u.dt, lam = cfg.lam, phi = 1.0, psi = 1.0;
+  Vec s = Vec::Zero(N);
+  for (int i : st.spikes) s(i) = 1.0;
+  Vec drive = Vec::Zero(N);
+  if (cfg.dense_reference) {
+    const Mat W = G.transpose() * d.L * G;
+    drive.noalias() += phi * (G.transpose() * d.c);
+    drive.noalias() += psi * (W * st.r);
+    if (d.L_held.size()) drive.noalias() += phi * (G.transpose() * d.L_held * G * st.r);
+  } else {
+    Vec w = phi * d.c;
+    w.noalias() += psi * (d.L * st.y);
+    if (d.L_held.size()) w.noalias() += phi * (d.L_held * st.y);
+    drive.noalias() += Gt * w;
+  }
+  if (kappa != 0.0) drive += (psi * kappa) * st.r;
+  if (!st.spikes.empty()) {
+    const Mat GtG = G.transpose() * G;
+    drive -= cfg.dense_reference ? Vec(GtG * s) : Vec(G.transpose() * (G * s));
+    drive -= reset_self * s;
+  }
+  Rng rng(0, Stream::NetworkNoise);
+  rng.set_state(st.rng);
+  Vec buffer(N);
+  const double sigma = cfg.voltage_noise;
+  auto f = [&](const Vec& v) -> Vec {
+    Vec out = -lam * v + drive;
+    if (sigma > 0) {
+      rng.fill_normal(buffer.data(), N);
+      out += sigma * buffer;
+    }
+    return out;
+  };
+  Vec& V = st.V;
+  const Vec k1 = h * f(V);
+  const Vec k2 = h * f(V + 0.5 * k1);
+  const Vec k3 = h * f(V + 0.5 * k2);
+  const Vec k4 = h * f(V + k3);
+  V += (k1 + 2 * k2 + 2 * k3 + k4) / 6.0;
+  st.spikes.clear();
+  s.setZero();
+  for (long i = 0; i < N; ++i)
+    if (st.active[i] && V(i) >= u.T(i)) {
+      st.spikes.push_back(static_cast<int>(i));
+      s(i) = 1.0;
+    }
+  auto g = [&](const Vec& r) -> Vec { return -lam * r + s; };
+  Vec& r = st.r;
+  const Vec q1 = h * g(r);
+  const Vec q2 = h * g(r + 0.5 * q1);
+  const Vec q3 = h * g(r + 0.5 * q2);
+  const Vec q4 = h * g(r + q3);
+  r += (q1 + 2 * q2 + 2 * q3 + q4) / 6.0;
+  st.y = G * r;
+  st.rng = rng.state();
+}
+
+void expect_bitwise(const Vec& a, const Vec& b, const char* what, long step) {
+  ASSERT_EQ(a.size(), b.size());
+  for (long i = 0; i < a.size(); ++i) ASSERT_EQ(a(i), b(i)) << what << "(" << i << ") at step " << step;
+}
+
+struct Variant {
+  bool dense, noisy, boerlin, compensated, held;
+  int N;
+};
+
+}  // namespace
+
+TEST(NetworkPaperCode, StepEqualsTheEigenReferenceBitForBit) {
+  const Variant variants[] = {
+      {false, true, false, false, false, 41},  // the presets' case, N odd (unaligned rows)
+      {false, false, false, false, false, 40},
+      {false, true, true, true, true, 33},
+      {true, true, false, false, true, 24},
+      {true, false, true, false, false, 24},
+  };
+  for (const Variant& v : variants) {
+    Setup u;
+    const int m = 4;
+    u.cfg.N = v.N;
+    u.cfg.spike_mode = SpikeMode::PaperCode;
+    u.cfg.lam = 0.05;
+    u.cfg.mu = 0.01;
+    u.cfg.voltage_noise = v.noisy ? 3e-3 : 0.0;
+    u.cfg.fast_weights = v.boerlin ? FastWeights::Boerlin : FastWeights::PaperCode;
+    u.cfg.leak = v.compensated ? VoltageLeak::Compensated : VoltageLeak::Leaky;
+    u.cfg.dense_reference = v.dense;
+    Rng draws(3, Stream::DecoderD);
+    u.G = 0.1 * draws.normal_matrix(m, v.N);
+    u.T = spike_thresholds(u.G, u.cfg.lam, u.cfg.mu, u.cfg.nu, 2.0);
+    SpikeCodingNetwork net(u.cfg, u.G, u.T, u.dt, 17);
+    net.set_rates(Vec::Constant(v.N, 0.5));
+    Drive d;
+    d.L = 0.3 * draws.normal_matrix(m, m);
+    if (v.held) d.L_held = 0.2 * draws.normal_matrix(m, m);
+    long spikes = 0;
+    for (long k = 0; k < 300; ++k) {
+      d.c = 2.0 * draws.normal_matrix(m, 1).col(0);
+      SpikeCodingNetwork::State ref = net.save();
+      reference_step(u, d, ref);
+      net.step(d, k);
+      const auto got = net.save();
+      expect_bitwise(got.V, ref.V, "V", k);
+      expect_bitwise(got.r, ref.r, "r", k);
+      expect_bitwise(got.y, ref.y, "y", k);
+      ASSERT_EQ(got.spikes, ref.spikes) << "step " << k;
+      ASSERT_EQ(got.rng, ref.rng) << "step " << k;
+      spikes += got.spikes.size();
+    }
+    EXPECT_GT(spikes, 50) << "N = " << v.N;  // the held-pulse branch was exercised
+  }
+}
