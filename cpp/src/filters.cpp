@@ -106,7 +106,7 @@ Mat riccati_rk4(const Mat& A, const Mat& Q, const Mat& S, const Mat& P, double h
   // (one allocation instead of ~40 temporaries); every element sees the operations of
   // the Eigen expression it replaces, in its order (tests/cpp/test_filters.cpp).
   Mat out(n, n);
-  std::vector<double> work(8 * nn);
+  std::vector<double> work(9 * nn);  // the stage argument, four products, four k
   double *arg = work.data(), *ap = arg + nn, *pa = ap + nn, *ps = pa + nn, *psp = ps + nn;
   double* k[4] = {psp + nn, psp + 2 * nn, psp + 3 * nn, psp + 4 * nn};
   const double *a = A.data(), *q = Q.data(), *sm = S.data(), *p0 = P.data();

@@ -10,7 +10,7 @@ using namespace snnctrl;
 
 namespace {
 
-struct Setup {
+struct NetSetup {
   NetworkConfig cfg;
   Mat G;
   Vec T;
@@ -19,7 +19,7 @@ struct Setup {
 
 // The published-code step as it was written with Eigen temporaries (network.cpp before
 // network_paper_code.cpp), on a saved network state.
-void reference_step(const Setup& u, const Drive& d, SpikeCodingNetwork::State& st) {
+void reference_step(const NetSetup& u, const Drive& d, SpikeCodingNetwork::State& st) {
   const NetworkConfig& cfg = u.cfg;
   const Mat& G = u.G;
   const Mat Gt = G.transpose();
@@ -105,7 +105,7 @@ TEST(NetworkPaperCode, StepEqualsTheEigenReferenceBitForBit) {
       {true, false, true, false, false, 24},
   };
   for (const Variant& v : variants) {
-    Setup u;
+    NetSetup u;
     const int m = 4;
     u.cfg.N = v.N;
     u.cfg.spike_mode = SpikeMode::PaperCode;
