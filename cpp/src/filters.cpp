@@ -68,24 +68,31 @@ FilterPropagator exact_filter_propagator(const Mat& A, const Mat& B, const Mat& 
 namespace {
 
 // C = A B for n x n column-major arrays, each sum in ascending k from 0 (the order of
-// Eigen's coefficient-based product, which it uses for these sizes).
-void multiply(const double* A, const double* B, double* C, long n) {
-  for (long j = 0; j < n; ++j)
-    for (long i = 0; i < n; ++i) {
-      double sum = 0.0;
-      for (long k = 0; k < n; ++k) sum = sum + A[i + k * n] * B[k + j * n];
-      C[i + j * n] = sum;
+// Eigen's coefficient-based product, which it uses for these sizes). The loop over i is
+// innermost: independent sums, so it vectorises without reordering any of them.
+void multiply(const double* A, const double* B, double* __restrict C, long n) {
+  for (long j = 0; j < n; ++j) {
+    double* c = C + j * n;
+    for (long i = 0; i < n; ++i) c[i] = 0.0;
+    for (long k = 0; k < n; ++k) {
+      const double b = B[k + j * n];
+      const double* a = A + k * n;
+      for (long i = 0; i < n; ++i) c[i] = c[i] + a[i] * b;
     }
+  }
 }
 
 // C = A B^T.
-void multiply_transposed(const double* A, const double* B, double* C, long n) {
-  for (long j = 0; j < n; ++j)
-    for (long i = 0; i < n; ++i) {
-      double sum = 0.0;
-      for (long k = 0; k < n; ++k) sum = sum + A[i + k * n] * B[j + k * n];
-      C[i + j * n] = sum;
+void multiply_transposed(const double* A, const double* B, double* __restrict C, long n) {
+  for (long j = 0; j < n; ++j) {
+    double* c = C + j * n;
+    for (long i = 0; i < n; ++i) c[i] = 0.0;
+    for (long k = 0; k < n; ++k) {
+      const double b = B[j + k * n];
+      const double* a = A + k * n;
+      for (long i = 0; i < n; ++i) c[i] = c[i] + a[i] * b;
     }
+  }
 }
 
 }  // namespace
