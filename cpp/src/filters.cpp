@@ -1,7 +1,6 @@
 #include "snnctrl/filters.hpp"
 
 #include <cmath>
-#include <vector>
 
 namespace snnctrl {
 
@@ -67,71 +66,81 @@ FilterPropagator exact_filter_propagator(const Mat& A, const Mat& B, const Mat& 
 
 namespace {
 
-// C = A B for n x n column-major arrays, each sum in ascending k from 0 (the order of
+// C = A B for N x N column-major arrays, each sum in ascending k from 0 (the order of
 // Eigen's coefficient-based product, which it uses for these sizes). The loop over i is
-// innermost: independent sums, so it vectorises without reordering any of them.
-void multiply(const double* A, const double* B, double* __restrict C, long n) {
-  for (long j = 0; j < n; ++j) {
-    double* c = C + j * n;
-    for (long i = 0; i < n; ++i) c[i] = 0.0;
-    for (long k = 0; k < n; ++k) {
-      const double b = B[k + j * n];
-      const double* a = A + k * n;
-      for (long i = 0; i < n; ++i) c[i] = c[i] + a[i] * b;
+// innermost: independent sums, vectorised without reordering any of them. N is a
+// compile-time size (the loops unroll); riccati_rk4 dispatches on it.
+template <int N>
+void multiply(const double* A, const double* B, double* __restrict C) {
+  for (int j = 0; j < N; ++j) {
+    double* c = C + j * N;
+    for (int i = 0; i < N; ++i) c[i] = 0.0;
+    for (int k = 0; k < N; ++k) {
+      const double b = B[k + j * N];
+      for (int i = 0; i < N; ++i) c[i] = c[i] + A[i + k * N] * b;
     }
   }
 }
 
 // C = A B^T.
-void multiply_transposed(const double* A, const double* B, double* __restrict C, long n) {
-  for (long j = 0; j < n; ++j) {
-    double* c = C + j * n;
-    for (long i = 0; i < n; ++i) c[i] = 0.0;
-    for (long k = 0; k < n; ++k) {
-      const double b = B[j + k * n];
-      const double* a = A + k * n;
-      for (long i = 0; i < n; ++i) c[i] = c[i] + a[i] * b;
+template <int N>
+void multiply_transposed(const double* A, const double* B, double* __restrict C) {
+  for (int j = 0; j < N; ++j) {
+    double* c = C + j * N;
+    for (int i = 0; i < N; ++i) c[i] = 0.0;
+    for (int k = 0; k < N; ++k) {
+      const double b = B[j + k * N];
+      for (int i = 0; i < N; ++i) c[i] = c[i] + A[i + k * N] * b;
     }
   }
+}
+
+// k_s = h f(P_s), f(p) = ((A p + p A^T) + Q) - (p S) p, written out over arrays on the
+// stack; every element sees the operations of the Eigen expression (riccati_rk4's
+// fallback below), in its order (tests/cpp/test_filters_rk4.cpp).
+template <int N>
+void riccati_rk4_fixed(const double* a, const double* q, const double* sm, const double* p0, double h, double* out) {
+  constexpr int NN = N * N;
+  double arg[NN], ap[NN], pa[NN], ps[NN], psp[NN], k[4][NN];
+  for (int st = 0; st < 4; ++st) {
+    const double* x = p0;  // the stage's argument: P, P + k1 / 2, P + k2 / 2, P + k3
+    if (st > 0) {
+      for (int e = 0; e < NN; ++e) arg[e] = st == 3 ? p0[e] + k[2][e] : p0[e] + 0.5 * k[st - 1][e];
+      x = arg;
+    }
+    multiply<N>(a, x, ap);
+    multiply_transposed<N>(x, a, pa);
+    multiply<N>(x, sm, ps);
+    multiply<N>(ps, x, psp);
+    for (int e = 0; e < NN; ++e) k[st][e] = h * (((ap[e] + pa[e]) + q[e]) - psp[e]);
+  }
+  for (int e = 0; e < NN; ++e) out[e] = p0[e] + (((k[0][e] + 2 * k[1][e]) + 2 * k[2][e]) + k[3][e]) / 6.0;
 }
 
 }  // namespace
 
 Mat riccati_rk4(const Mat& A, const Mat& Q, const Mat& S, const Mat& P, double h) {
-  const long n = P.rows(), nn = n * n;
-  if (3 * n >= 20) {
-    // Eigen multiplies blocked from here on (EIGEN_GEMM_TO_COEFFBASED_THRESHOLD): keep
-    // its expression, and so its numbers.
-    auto f = [&](const Mat& p) -> Mat { return A * p + p * A.transpose() + Q - p * S * p; };
-    const Mat k1 = h * f(P);
-    const Mat k2 = h * f(P + 0.5 * k1);
-    const Mat k3 = h * f(P + 0.5 * k2);
-    const Mat k4 = h * f(P + k3);
-    return P + (k1 + 2 * k2 + 2 * k3 + k4) / 6.0;
-  }
-  // k_s = h f(P_s), f(p) = ((A p + p A^T) + Q) - (p S) p, written out over plain arrays
-  // (one allocation instead of ~40 temporaries); every element sees the operations of
-  // the Eigen expression it replaces, in its order (tests/cpp/test_filters.cpp).
+  const long n = P.rows();
   Mat out(n, n);
-  std::vector<double> work(9 * nn);  // the stage argument, four products, four k
-  double *arg = work.data(), *ap = arg + nn, *pa = ap + nn, *ps = pa + nn, *psp = ps + nn;
-  double* k[4] = {psp + nn, psp + 2 * nn, psp + 3 * nn, psp + 4 * nn};
-  const double *a = A.data(), *q = Q.data(), *sm = S.data(), *p0 = P.data();
-  for (int st = 0; st < 4; ++st) {
-    const double* x = p0;  // the stage's argument: P, P + k1 / 2, P + k2 / 2, P + k3
-    if (st > 0) {
-      for (long e = 0; e < nn; ++e) arg[e] = st == 3 ? p0[e] + k[2][e] : p0[e] + 0.5 * k[st - 1][e];
-      x = arg;
-    }
-    multiply(a, x, ap, n);
-    multiply_transposed(x, a, pa, n);
-    multiply(x, sm, ps, n);
-    multiply(ps, x, psp, n);
-    for (long e = 0; e < nn; ++e) k[st][e] = h * (((ap[e] + pa[e]) + q[e]) - psp[e]);
+  const double *a = A.data(), *q = Q.data(), *s = S.data(), *p = P.data();
+  switch (n) {
+    // Up to n = 6 Eigen multiplies these coefficient by coefficient
+    // (EIGEN_GEMM_TO_COEFFBASED_THRESHOLD: rows + cols + depth < 20).
+    case 1: riccati_rk4_fixed<1>(a, q, s, p, h, out.data()); return out;
+    case 2: riccati_rk4_fixed<2>(a, q, s, p, h, out.data()); return out;
+    case 3: riccati_rk4_fixed<3>(a, q, s, p, h, out.data()); return out;
+    case 4: riccati_rk4_fixed<4>(a, q, s, p, h, out.data()); return out;
+    case 5: riccati_rk4_fixed<5>(a, q, s, p, h, out.data()); return out;
+    case 6: riccati_rk4_fixed<6>(a, q, s, p, h, out.data()); return out;
+    default: break;
   }
-  double* o = out.data();
-  for (long e = 0; e < nn; ++e) o[e] = p0[e] + (((k[0][e] + 2 * k[1][e]) + 2 * k[2][e]) + k[3][e]) / 6.0;
-  return out;
+  // From n = 7 on Eigen's blocked product: keep its expression, and so its numbers.
+  auto f = [&](const Mat& x) -> Mat { return A * x + x * A.transpose() + Q - x * S * x; };
+  const Mat k1 = h * f(P);
+  const Mat k2 = h * f(P + 0.5 * k1);
+  const Mat k3 = h * f(P + 0.5 * k2);
+  const Mat k4 = h * f(P + k3);
+  return P + (k1 + 2 * k2 + 2 * k3 + k4) / 6.0;
 }
 
 Estimator::Estimator(FilterKind kind, const LinearModel& m, const Scenario& s)

@@ -99,6 +99,7 @@ struct Variant {
 TEST(NetworkPaperCode, StepEqualsTheEigenReferenceBitForBit) {
   const Variant variants[] = {
       {false, true, false, false, false, 41},  // the presets' case, N odd (unaligned rows)
+      {false, true, false, false, false, 301},  // N >= 128: Eigen sums G s in blocks of 16 columns
       {false, false, false, false, false, 40},
       {false, true, true, true, true, 33},
       {true, true, false, false, true, 24},

@@ -94,7 +94,7 @@ class SpikeCodingNetwork {
   Vec y_;               // decoded state G r
   Vec w_, buffer_;      // scratch, allocated once
   Mat dense_GtG_;       // dense reference only
-  Vec paper_drive_, paper_gts_, paper_gs_, paper_scratch_;  // step_paper_code's scratch
+  Vec paper_drive_, paper_gts_, paper_gs_, paper_block_, paper_scratch_;  // step_paper_code's scratch
 };
 
 }  // namespace snnctrl
