@@ -88,7 +88,10 @@ namespace {
 
 bool cpu_has(SimdLevel level) {
 #if SNNCTRL_HAVE_AVX2_KERNEL
-  if (level == SimdLevel::Avx2) return __builtin_cpu_supports("avx2");
+  if (level == SimdLevel::Avx2) {
+    __builtin_cpu_init();  // needed if the first use runs before main (a static initialiser)
+    return __builtin_cpu_supports("avx2");
+  }
 #endif
   return level == SimdLevel::Scalar;
 }
