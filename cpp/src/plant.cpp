@@ -48,14 +48,52 @@ void Plant::step(const Vec& u) {
   } else if (process_ == ProcessNoiseModel::ZohSpectralDensity) {
     x_ = Ad_ * x_ + Bd_ * u + Lq_ * process_rng_.normal_vector(n);
   } else {
-    // Published code: RK4 of A x + B u + sqrt(Q) randn, a fresh draw in every stage.
+    step_paper_code_rk4(u);
+  }
+  ++k_;
+}
+
+namespace {
+// out = M v, each sum in ascending column order from 0: Eigen's matrix-vector kernel for
+// fewer than 128 columns (one column block), which the RK4 below replaces.
+void multiply(const Mat& M, const double* v, double* __restrict out) {
+  const long rows = M.rows(), cols = M.cols();
+  for (long i = 0; i < rows; ++i) out[i] = 0.0;
+  for (long j = 0; j < cols; ++j) {
+    const double b = v[j];
+    const double* c = M.data() + j * rows;
+    for (long i = 0; i < rows; ++i) out[i] = out[i] + c[i] * b;
+  }
+}
+}  // namespace
+
+void Plant::step_paper_code_rk4(const Vec& u) {
+  // Published code: RK4 of A x + B u + sqrt(Q) randn, a fresh draw in every stage.
+  const long n = x_.size();
+  if (n >= 128 || u.size() >= 128) {  // Eigen sums in column blocks from here on: keep its expression
     const Vec k1 = dt_ * dynamics(x_, u, Lq_ * process_rng_.normal_vector(n));
     const Vec k2 = dt_ * dynamics(x_ + 0.5 * k1, u, Lq_ * process_rng_.normal_vector(n));
     const Vec k3 = dt_ * dynamics(x_ + 0.5 * k2, u, Lq_ * process_rng_.normal_vector(n));
     const Vec k4 = dt_ * dynamics(x_ + k3, u, Lq_ * process_rng_.normal_vector(n));
     x_ += (k1 + 2 * k2 + 2 * k3 + k4) / 6.0;
+    return;
   }
-  ++k_;
+  // The same over scratch arrays: f = (A x + B u) + Lq xi, k = dt f, each element the
+  // operations of the Eigen expressions above in their order (tests/cpp/test_plant_rk4.cpp).
+  rk4_scratch_.resize(9 * n);
+  double *xi = rk4_scratch_.data(), *w = xi + n, *ax = w + n, *bu = ax + n, *arg = bu + n;
+  double* k[4] = {arg + n, arg + 2 * n, arg + 3 * n, arg + 4 * n};
+  multiply(B_, u.data(), bu);  // the same in every stage
+  double* x = x_.data();
+  for (int st = 0; st < 4; ++st) {
+    process_rng_.fill_normal(xi, n);
+    multiply(Lq_, xi, w);
+    multiply(A_, st == 0 ? x : arg, ax);
+    for (long i = 0; i < n; ++i) k[st][i] = dt_ * ((ax[i] + bu[i]) + w[i]);
+    if (st < 3)  // the next stage's argument: x + k1 / 2, x + k2 / 2, x + k3
+      for (long i = 0; i < n; ++i) arg[i] = st < 2 ? x[i] + 0.5 * k[st][i] : x[i] + k[st][i];
+  }
+  for (long i = 0; i < n; ++i) x[i] = x[i] + (((k[0][i] + 2 * k[1][i]) + 2 * k[2][i]) + k[3][i]) / 6.0;
 }
 
 Vec Plant::measure() {

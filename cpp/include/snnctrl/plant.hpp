@@ -37,6 +37,7 @@ class Plant {
 
  private:
   Vec dynamics(const Vec& x, const Vec& u, const Vec& w) const;
+  void step_paper_code_rk4(const Vec& u);
   const Mat A_, B_, C_;
   const double dt_;
   const ProcessNoiseModel process_;
@@ -47,6 +48,7 @@ class Plant {
   Vec x_;
   long k_ = 0;
   Rng process_rng_, sensor_rng_;
+  Vec rk4_scratch_;  // step_paper_code_rk4's stage vectors
 };
 
 
