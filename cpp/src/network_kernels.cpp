@@ -3,6 +3,7 @@
 
 #include "snnctrl/network_isa.hpp"
 #include "snnctrl/network_kernels.hpp"
+#include "snnctrl/rng.hpp"
 #include "snnctrl/types.hpp"
 
 namespace snnctrl {
@@ -67,6 +68,10 @@ std::vector<std::string> isa_levels() {
   return out;
 }
 
-void set_isa_level(const std::string& level) { kernels::current() = kernels::by_name(level, "level"); }
+void set_isa_level(const std::string& level) {
+  kernels::current() = kernels::by_name(level, "level");
+  // The normal generator's kernels follow (rng.hpp): one switch forces a level everywhere.
+  set_normal_kernel_level(level == "sse2" ? SimdLevel::Scalar : SimdLevel::Avx2);
+}
 
 }  // namespace snnctrl
