@@ -46,9 +46,12 @@ echo "== ctest under ASan+UBSan"
 # The export-count checks read the symbol tables, which the sanitizer runtime changes.
 ctest --test-dir "$dir" -j 2 --output-on-failure -E 'fmu\.fmi[23]_exports_'
 
-echo "== FMU tests under ASan+UBSan (libasan and libstdc++ preloaded into python)"
-# Not the check that the binaries need only the C runtime: these need the sanitizer's.
-source scripts/asan-python-env.sh
-asan_python_env "$dir" "$PY" -m pytest -q -p no:cacheprovider tests/fmu -k "not needs_only_the_c_runtime"
+# SNNCTRL_SANITIZE_FMU_TESTS=0 leaves the FMU tests to the caller (scripts/test.sh runs them
+# beside pytest); the command is asan_fmu_tests in scripts/asan-python-env.sh.
+if [ "${SNNCTRL_SANITIZE_FMU_TESTS:-1}" = 1 ]; then
+  echo "== FMU tests under ASan+UBSan (libasan and libstdc++ preloaded into python)"
+  source scripts/asan-python-env.sh
+  asan_fmu_tests "$dir" "$PY"
+fi
 
 echo "== sanitizer stage passed: build $(( built - start )) s, tests $(( $(date +%s) - built )) s"

@@ -41,8 +41,11 @@ fi
 # the release binaries users get (the installed wheel: exported symbols, dependencies).
 # SNNCTRL_SANITIZE=0: a release build instead (quicker where no sanitizer runtime exists).
 t0=$(date +%s)
-if [ "${SNNCTRL_SANITIZE:-1}" = 1 ]; then
-  PYTHON="$PY" bash scripts/sanitize.sh
+sanitize=${SNNCTRL_SANITIZE:-1}
+asan_dir=${SNNCTRL_ASAN_DIR:-build/asan}
+if [ "$sanitize" = 1 ]; then
+  PYTHON="$PY" SNNCTRL_ASAN_DIR="$asan_dir" SNNCTRL_SANITIZE_FMU_TESTS=0 bash scripts/sanitize.sh
+  asan_dir=$(cd "$asan_dir" && pwd)
 else
   echo "== ctest (release build)"
   gen=()
@@ -54,12 +57,34 @@ else
 fi
 t1=$(date +%s)
 
-echo "== pytest"
-"$PY" -m pytest -q
+# pytest and the FMU tests under ASan+UBSan are single processes each: on 2 cores they run
+# side by side (the sanitized suite's output follows pytest's).
+asan_pid=""
+if [ "$sanitize" = 1 ]; then
+  source scripts/asan-python-env.sh
+  asan_log="$asan_dir/fmu-tests.log"
+  asan_fmu_tests "$asan_dir" "$PY" >"$asan_log" 2>&1 &
+  asan_pid=$!
+  echo "== pytest, and beside it the FMU tests under ASan+UBSan (log: $asan_log)"
+else
+  echo "== pytest"
+fi
+py_rc=0
+"$PY" -m pytest -q || py_rc=$?
+asan_rc=0
+if [ -n "$asan_pid" ]; then
+  wait "$asan_pid" || asan_rc=$?
+  echo "== FMU tests under ASan+UBSan (libasan and libstdc++ preloaded into python)"
+  cat "$asan_log"
+fi
+if [ "$py_rc" != 0 ] || [ "$asan_rc" != 0 ]; then
+  echo "== FAILED: pytest exit $py_rc, FMU tests under ASan+UBSan exit $asan_rc" >&2
+  exit 1
+fi
 t2=$(date +%s)
 
 # The fixed-seed fuzzer (docs/reliability.md); FMU states against the sanitized libraries.
 [ "${SNNCTRL_SKIP_FUZZ:-0}" = 1 ] || PYTHON="$PY" bash scripts/fuzz.sh
-echo "== stages: ctest + sanitizer $(( t1 - t0 )) s, pytest $(( t2 - t1 )) s, fuzz $(( $(date +%s) - t2 )) s"
+echo "== stages: ctest + sanitizer build $(( t1 - t0 )) s, pytest + sanitized FMU tests $(( t2 - t1 )) s, fuzz $(( $(date +%s) - t2 )) s"
 
 echo "== all tests passed in $(( $(date +%s) - start )) s"
