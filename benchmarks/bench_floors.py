@@ -311,13 +311,7 @@ def main():
     N = ARGS.large_N or (10**5 if ARGS.quick else 10**6)
     print(f"(b) bandwidth floors, N = {N:.0e}", flush=True)
     res["bandwidth"] = part_b(kernels, N, ARGS.large_window, 2 if ARGS.quick else 3)
-    res["loadavg_end"] = os.getloadavg()
-    res["bench_seconds"] = time.perf_counter() - t0
-    stem = os.path.join(ARGS.out, "bench_floors")
-    with open(stem + ".json", "w") as f:
-        json.dump(res, f, indent=1, default=str)
-    write_markdown(res, stem + ".md")
-    print(open(stem + ".md").read())
+    bn.save_results(res, t0, ARGS.out, "bench_floors", write_markdown)
 
 
 if __name__ == "__main__":

@@ -515,13 +515,35 @@ def main():
         print("(c) N = 10^6", flush=True)
         res["large"] = bench_large(10**6, ARGS.large_steps, not ARGS.no_numpy_large, ARGS.large_repeats)
     res["slopes"] = slopes(res["scaling"], res.get("large"))
+    save_results(res, t0, ARGS.out, "bench_network", write_markdown, also=lambda stem: plot(res, stem + ".png"))
+
+
+def save_results(res, t0, out, name, write_markdown, also=None):
+    """Stamp the end of a benchmark run and write ``out/name.{json,md}``, then print the table.
+
+    Shared by the benchmark scripts (bench_floors.py, peers/bench_peers.py import it).
+
+    Parameters
+    ----------
+    res : dict
+        The run's results; ``loadavg_end`` and ``bench_seconds`` are added.
+    t0 : float
+        ``time.perf_counter()`` at the start of the run.
+    out, name : str
+        Output folder and file stem.
+    write_markdown : callable
+        ``write_markdown(res, path)``: the script's own table writer.
+    also : callable, optional
+        ``also(stem)``: further files of the script (a figure), written before printing.
+    """
     res["loadavg_end"] = os.getloadavg()
     res["bench_seconds"] = time.perf_counter() - t0
-    stem = os.path.join(ARGS.out, "bench_network")
+    stem = os.path.join(out, name)
     with open(stem + ".json", "w") as f:
         json.dump(res, f, indent=1, default=str)
     write_markdown(res, stem + ".md")
-    plot(res, stem + ".png")
+    if also is not None:
+        also(stem)
     print(open(stem + ".md").read())
 
 

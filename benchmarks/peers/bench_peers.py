@@ -319,13 +319,7 @@ def main():
     print("native rule against N", flush=True)
     res["native_scaling"] = native_rule_scaling([(350, 100), (1000, 100)] if ARGS.quick else
                                                 [(350, 300), (1000, 300), (10**4, 300), (10**5, 100)])
-    res["loadavg_end"] = os.getloadavg()
-    res["bench_seconds"] = time.perf_counter() - t0
-    stem = os.path.join(ARGS.out, "bench_peers")
-    with open(stem + ".json", "w") as f:
-        json.dump(res, f, indent=1, default=str)
-    write_markdown(res, stem + ".md")
-    print(open(stem + ".md").read())
+    bn.save_results(res, t0, ARGS.out, "bench_peers", write_markdown)
 
 
 if __name__ == "__main__":
