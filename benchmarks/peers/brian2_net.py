@@ -188,14 +188,7 @@ def child(args):
         b2.set_device("cpp_standalone", directory=args.directory, build_on_run=True)
         b2.prefs.devices.cpp_standalone.openmp_threads = 0
     b2.prefs.logging.console_log_level = "ERROR"
-    sc = ns.load(N=args.N, steps=args.steps, voltage_noise=0.0 if args.no_noise else None)
-    spec = ns.NetworkSpec(sc)
-    eng = ns.engine_run(sc)
-    w = spec.measurement_drive(eng.z)
-    closed = None
-    if args.closed_loop:
-        import numpy_reference as ref
-        closed = ref.noise_from_result(sc, eng)
+    sc, spec, eng, w, closed = ns.peer_inputs(args)
     out = {"peer": "brian2", "target": args.target, "rule": args.rule, "N": spec.N, "steps": spec.steps,
            "closed_loop": bool(args.closed_loop), "voltage_noise": not args.no_noise, "brian2": b2.__version__}
     runs = []

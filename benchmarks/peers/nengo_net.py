@@ -96,14 +96,7 @@ def build(nengo, spec, w, closed_loop=None, noise=True):
 
 def child(args):
     import nengo
-    sc = ns.load(N=args.N, steps=args.steps, voltage_noise=0.0 if args.no_noise else None)
-    spec = ns.NetworkSpec(sc)
-    eng = ns.engine_run(sc)
-    w = spec.measurement_drive(eng.z)
-    closed = None
-    if args.closed_loop:
-        import numpy_reference as ref
-        closed = ref.noise_from_result(sc, eng)
+    sc, spec, eng, w, closed = ns.peer_inputs(args)
     out = {"peer": "nengo", "target": "nengo core simulator", "rule": "greedy", "N": spec.N, "steps": spec.steps,
            "closed_loop": bool(args.closed_loop), "voltage_noise": not args.no_noise, "nengo": nengo.__version__}
     runs = []

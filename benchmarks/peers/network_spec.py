@@ -223,3 +223,28 @@ def metrics(spec, x, xhat, spikes_per_step):
     return {"spikes_per_step": float(spikes_per_step),
             "avg_abs_state": np.mean(np.abs(x[w]), axis=0).tolist(),
             "avg_abs_est_error": np.mean(np.abs(x[w] - xhat[w]), axis=0).tolist()}
+
+
+def peer_inputs(args):
+    """What a peer's child process needs: the scenario, its network, the engine's run of it,
+    the measurement drive to replay and, for a closed loop, the engine's realised noise.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The child's arguments (``N``, ``steps``, ``no_noise``, ``closed_loop``).
+
+    Returns
+    -------
+    tuple
+        ``(sc, spec, eng, w, closed)``; ``closed`` is None for an open-loop replay.
+    """
+    sc = load(N=args.N, steps=args.steps, voltage_noise=0.0 if args.no_noise else None)
+    spec = NetworkSpec(sc)
+    eng = engine_run(sc)
+    w = spec.measurement_drive(eng.z)
+    closed = None
+    if args.closed_loop:
+        import numpy_reference as ref
+        closed = ref.noise_from_result(sc, eng)
+    return sc, spec, eng, w, closed
