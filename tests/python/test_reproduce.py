@@ -76,6 +76,17 @@ def test_cli_subset_writes_report_results_and_csv_then_reuses_the_cache(tmp_path
     assert len(RunCache(out / "runs")) == n_cached
     doc2 = json.loads((out / "results.json").read_text())
     assert [r["result"] for r in doc2["experiments"]["nominal"]["runs"]] == [r["result"] for r in runs]
+    # the sections rendered side by side (2 workers) make the report one process writes
+    parallel_md, parallel_figs = md_without_timing(out), {f.name: f.read_bytes() for f in figs}
+    cli(*args[:-1], "1")
+    assert md_without_timing(out) == parallel_md
+    assert {f.name: f.read_bytes() for f in (out / "figures").glob("*.png")} == parallel_figs
+
+
+def md_without_timing(out):
+    """report.md without the lines that carry wall times or the date."""
+    skip = ("wall time", "Date:", "Run time by", "Runs:", "Command:")
+    return [line for line in (out / "report.md").read_text().splitlines() if not any(k in line for k in skip)]
 
 
 def test_cli_errors_are_reported_without_traceback(tmp_path):

@@ -1,5 +1,6 @@
 """``snnctrl reproduce``: every experiment of the paper over many seeds, with a report."""
 
+import os
 import sys
 import time
 
@@ -31,7 +32,7 @@ def register(sub):
                    help="seeds are S, S+1, ..., S+M-1 (default 0)")
     p.add_argument("--out", metavar="DIR", default="out/reproduce", help="output folder (default out/reproduce)")
     p.add_argument("--workers", type=int, default=None, metavar="K",
-                   help="local worker processes (default: the number of cores)")
+                   help="local worker processes for the runs and the report (default: the number of cores)")
     p.add_argument("--dask", metavar="ADDRESS", default=None,
                    help="run on a dask.distributed scheduler, e.g. tcp://host:8786, instead of the local pool")
     p.add_argument("--cases", metavar="C1,C2", default=None,
@@ -132,7 +133,7 @@ def run(args):
             "computed": outcome.computed, "cached": outcome.cached}
     report_bar = _Progress(args.quiet, "report")
     try:
-        paths = write_report(args.out, exps, outcome, seeds, info,
+        paths = write_report(args.out, exps, outcome, seeds, info, workers=args.workers or os.cpu_count() or 1,
                              progress=lambda done, total, name: report_bar(done, total, f"experiments ({name})"))
     except KeyboardInterrupt:
         report_bar.abort()  # end the bar's line before the CLI's "interrupted"

@@ -23,7 +23,7 @@ from .doc import Doc
 from .experiments import REGISTRY
 from .outputs import write_csvs, write_results_json
 from .rows import experiment_rows
-from .section import Section
+from .render_pool import render_sections
 from .stats import fmt, fmt_mean_std
 from .sweep import CASES, family_presets, settings
 from .tables import PAPER_CASE, discussion, paper, states_of, table_methods
@@ -180,7 +180,7 @@ def _timing(doc, rows, info, t_figures):
     return {"by_experiment_s": cpu, "by_preset_s": per_preset, "figures_s": t_figures}
 
 
-def render(out_dir, experiments, rows, summaries, seeds, info, progress=None):
+def render(out_dir, experiments, rows, summaries, seeds, info, progress=None, workers=1):
     """``(doc, figure paths, timing summary)``: the whole document, its figures written under ``out_dir/figures``.
 
     Parameters
@@ -193,11 +193,12 @@ def render(out_dir, experiments, rows, summaries, seeds, info, progress=None):
     info : dict
         Run information (``command``, ``backend``, ``sweep_s``, ``keys``...).
     progress : callable, optional
-        ``progress(done, total, experiment)``: experiments rendered, the one in hand.
+        ``progress(done, total, experiment)``: experiments rendered, the last one finished.
+    workers : int, optional
+        Processes that render the experiments' sections side by side (:mod:`.render_pool`).
     """
     t0 = time.perf_counter()
     doc = Doc(out_dir)
-    sec = Section(doc, pathlib.Path(out_dir) / "figures", seeds)
     doc.h(1, "SNN-LQR-MSIF: reproduction of the paper's experiments")
     doc.p(f"Ahmadvand, Sharif and Banad, *Neuromorphic robust framework for concurrent estimation and control "
           f"using spiking neural networks*. Every number below is a distribution over **{len(seeds)} "
@@ -208,14 +209,15 @@ def render(out_dir, experiments, rows, summaries, seeds, info, progress=None):
           "method, seed=seed)` with the values of its row in the CSV or `results.json`.")
     by_name = {e.name: e for e in experiments}
     names = [m for m in REGISTRY if m in by_name]
-    for n, name in enumerate(names, 1):
-        if progress:  # also after each representative run and figure, so a long section shows it is alive
-            sec.on_activity = lambda n=n, name=name: progress(n - 1, len(names), f"{name}, figures: {len(sec.figures)}")
-            sec.on_activity()
-        doc.h(2, f"{n}. {by_name[name].title} ({by_name[name].paper_ref})")
-        REGISTRY[name].render(sec, rows[name], summaries[name])
+    tasks = {name: {"number": n, "name": name, "title": f"{by_name[name].title} ({by_name[name].paper_ref})",
+                    "rows": rows[name], "summary": summaries[name], "seeds": list(seeds)}
+             for n, name in enumerate(names, 1)}
     if progress:
-        progress(len(names), len(names), "done")
+        progress(0, len(names), "starting")
+    figures = []
+    for blocks, paths in render_sections(out_dir, tasks, workers, progress).values():
+        doc.blocks.extend(blocks)
+        figures.extend(paths)
     _preset_section(doc, rows)
     _closing_note(doc, rows, summaries)
     t_fig = time.perf_counter() - t0
@@ -230,10 +232,10 @@ def render(out_dir, experiments, rows, summaries, seeds, info, progress=None):
         f"Experiments: {', '.join(by_name)}",
         "Machine-readable: `results.json` (every run's labels, spec and metrics, and the summaries), "
         "one CSV per experiment; single runs are cached in `runs/` and reused by a rerun with the same --out."]))
-    return doc, sec.figures, timing
+    return doc, figures, timing
 
 
-def write_report(out_dir, experiments, outcome, seeds, info, progress=None):
+def write_report(out_dir, experiments, outcome, seeds, info, progress=None, workers=1):
     """Analyse, then write the CSVs, report.md, report.html and results.json.
 
     Parameters
@@ -247,6 +249,8 @@ def write_report(out_dir, experiments, outcome, seeds, info, progress=None):
         Run information: ``command``, ``backend``, ``sweep_s``, ``computed``, ``cached``.
     progress : callable, optional
         ``progress(done, total, experiment)`` while the experiments are rendered.
+    workers : int, optional
+        Processes that render the experiments' sections side by side.
 
     Returns
     -------
@@ -264,7 +268,7 @@ def write_report(out_dir, experiments, outcome, seeds, info, progress=None):
     seeds = list(seeds)
     rows, summaries = analyse(experiments, outcome.results, keys)
     csvs = write_csvs(out, experiments, outcome.results, keys)
-    doc, figs, timing = render(out, experiments, rows, summaries, seeds, info, progress=progress)
+    doc, figs, timing = render(out, experiments, rows, summaries, seeds, info, progress=progress, workers=workers)
     md, page = out / "report.md", out / "report.html"
     md.write_text(doc.markdown())
     page.write_text(doc.html("SNN-LQR-MSIF reproduction"))

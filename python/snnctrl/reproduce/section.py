@@ -25,7 +25,6 @@ class Section:
         self.seed = self.seeds[0]
         self.figures = []
         self._runs = {}
-        self.on_activity = None  # called after each figure and representative run (report progress)
 
     def fig(self, fig, name, caption):
         """Save a figure and add it to the document.
@@ -40,7 +39,6 @@ class Section:
         path = figures.save(fig, self.figdir / name)
         self.figures.append(path)
         self.doc.img(path, caption)
-        self._tick()
 
     def run(self, spec):
         """``(scenario, result)`` of one run spec, simulated once for the report; ``(None, None)`` if it diverges.
@@ -55,12 +53,7 @@ class Section:
                 self._runs[key] = simulate_spec(spec)
             except SimulationDiverged:
                 self._runs[key] = (None, None)
-            self._tick()
         return self._runs[key]
-
-    def _tick(self):
-        if self.on_activity is not None:
-            self.on_activity()
 
     def representative(self, rows, methods):
         """``(scenario, {method: result})`` of the representative seed's runs among ``rows`` (one setting).

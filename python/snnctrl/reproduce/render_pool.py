@@ -1,0 +1,108 @@
+"""The report's experiment sections, rendered side by side in worker processes.
+
+Each experiment's section (its tables, representative runs and figures) depends only on
+its own rows and summary, so the sections are rendered in a ``spawn`` process pool, one
+task per experiment, and their document blocks are put back in the registry's order:
+the report is the same as one written section after section in one process. The
+heaviest sections are started first. One worker, or one section, renders in-process;
+a worker that dies (or a pool that cannot start) leaves the sections not yet returned
+to the calling process, which renders them itself and says so once on stderr.
+"""
+
+import concurrent.futures as cf
+import multiprocessing
+import os
+import pathlib
+import sys
+
+from .doc import Doc
+from .experiments import REGISTRY
+from .local_pool import _init_worker, _stop_pool
+from .section import Section
+
+#: Rough share of the report time of each experiment (measured 2026-12-17, 20 seeds): the
+#: order in which the sections are handed out, so the longest do not start last.
+_COST_ORDER = ("outliers", "nominal", "uncertainty", "silencing", "orbit", "fig2-variant", "energy",
+               "network-size", "firing-rule", "tradeoff")
+
+
+def render_section(out_dir, number, name, title, rows, summary, seeds):
+    """``(blocks, figure paths)`` of one experiment's section, heading included.
+
+    Parameters
+    ----------
+    out_dir : str or pathlib.Path
+    number : int
+        Section number in the report.
+    name, title : str
+        Experiment name and heading.
+    rows : Rows
+    summary : dict
+    seeds : list of int
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")  # a worker draws to files; no display is needed or wanted
+    doc = Doc(out_dir)
+    sec = Section(doc, pathlib.Path(out_dir) / "figures", seeds)
+    doc.h(2, f"{number}. {title}")
+    REGISTRY[name].render(sec, rows, summary)
+    return doc.blocks, sec.figures
+
+
+def _order(names):
+    """``names`` with the known heavy sections first (unknown names keep their place at the end)."""
+    rank = {n: i for i, n in enumerate(_COST_ORDER)}
+    return sorted(names, key=lambda n: rank.get(n, len(rank)))
+
+
+def render_sections(out_dir, tasks, workers, progress=None):
+    """Render every section, in parallel where there are workers and sections to share.
+
+    Parameters
+    ----------
+    out_dir : str or pathlib.Path
+    tasks : dict
+        Experiment name to the keyword arguments of :func:`render_section` except ``out_dir``,
+        in report order.
+    workers : int
+        Processes to use; 1 renders in this process.
+    progress : callable, optional
+        ``progress(done, total, name)`` after each section.
+
+    Returns
+    -------
+    dict
+        Experiment name to ``(blocks, figure paths)``, in the order of ``tasks``.
+    """
+    done = {}
+
+    def finish(name, value):
+        done[name] = value
+        if progress:
+            progress(len(done), len(tasks), name)
+
+    workers = max(1, min(int(workers), len(tasks)))
+    if workers > 1:
+        _render_in_pool(out_dir, tasks, workers, finish)
+    for name in tasks:  # one worker, or what a lost pool left
+        if name not in done:
+            finish(name, render_section(out_dir, **tasks[name]))
+    return {name: done[name] for name in tasks}
+
+
+def _render_in_pool(out_dir, tasks, workers, finish):
+    pool, interrupted = None, True
+    try:
+        pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                                      initializer=_init_worker, initargs=(os.getpid(),))
+        futures = {pool.submit(render_section, out_dir, **tasks[n]): n for n in _order(tasks)}
+        for fut in cf.as_completed(futures):
+            finish(futures[fut], fut.result())
+        interrupted = False
+    except (cf.process.BrokenProcessPool, OSError) as exc:
+        print(f"snnctrl reproduce: a report worker was lost ({exc.__class__.__name__}: {exc}); "
+              "rendering the remaining sections in this process", file=sys.stderr)
+        interrupted = False
+    finally:
+        _stop_pool(pool, kill=interrupted)
