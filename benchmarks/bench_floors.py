@@ -168,25 +168,42 @@ def traffic_bytes(N, spikes_per_step, decoder_bytes, margin_bytes=8):
     return {"drive_pass": drive, "per_spike_pass": spike, "step": drive + spikes_per_step * spike}
 
 
+#: The engine's precisions timed in (b): the float64 default and the float32 mode
+#: (network.precision), each a window run minus a 1-step run, interleaved in every round.
+PRECISIONS = ("float64", "float32")
+
+
+def engine_step(runs, window, clock):
+    """Per-step time of a window run minus a 1-step run (medians), / (window - 1)."""
+    return (med([r[clock] for r in runs["win"]]) - med([r[clock] for r in runs["one"]])) / (window - 1)
+
+
 def part_b(kernels, N, window, rounds):
-    one, win = bn.scenario(N, 1), bn.scenario(N, window)
-    eng_one, eng_win, streams, traffic = [], [], {k: [] for k in kernels}, {k: [] for k in kernels}
+    scen = {p: {"one": bn.scenario(N, 1, **{"network.precision": p}),
+                "win": bn.scenario(N, window, **{"network.precision": p})} for p in PRECISIONS}
+    eng = {p: {"one": [], "win": []} for p in PRECISIONS}
+    streams, traffic = {k: [] for k in kernels}, {k: [] for k in kernels}
     reps = 3
     for rnd in range(rounds):
         print(f"  round {rnd + 1}/{rounds}: engine N = {N:.0e}", flush=True)
-        eng_one.append(run_engine(one))
-        eng_win.append(run_engine(win))
+        for p in PRECISIONS:
+            for kind in ("one", "win"):
+                eng[p][kind].append(run_engine(scen[p][kind]))
         for name, path in kernels.items():
             streams[name].append(kernel(path, "stream", N, reps))
             traffic[name].append(kernel(path, "traffic", N, reps))
+    eng_one, eng_win = eng["float64"]["one"], eng["float64"]["win"]
     spikes_per_step = eng_win[0]["spikes"] / window
     out = {"N": N, "window_steps": window, "spikes_per_step": spikes_per_step,
+           "spikes_per_step_f32": eng["float32"]["win"][0]["spikes"] / window,
            "decoder_bytes_f64": M_ROWS * N * 8, "decoder_bytes_f32": M_ROWS * N * 4,
            "traffic_bytes_f64": traffic_bytes(N, spikes_per_step, 8),
            "traffic_bytes_f32_decoder": traffic_bytes(N, spikes_per_step, 4)}
     for clock in ("cpu", "wall"):
-        step = (med([r[clock] for r in eng_win]) - med([r[clock] for r in eng_one])) / (window - 1)
-        res = {"engine_step_s": step, "engine_setup_s": summary([r[clock] for r in eng_one]),
+        step = engine_step(eng["float64"], window, clock)
+        step32 = engine_step(eng["float32"], window, clock)
+        res = {"engine_step_s": step, "engine_step_f32_s": step32,
+               "engine_setup_s": summary([r[clock] for r in eng_one]),
                "engine_window_s": summary([r[clock] for r in eng_win]), "kernels": {}}
         for name in kernels:
             s64 = med(collect(streams[name], "f64", clock))
@@ -211,6 +228,8 @@ def part_b(kernels, N, window, rounds):
             "engine_step_over_stream_f64": step / res["floor"]["stream_f64_s"],
             "engine_step_over_traffic_floor_f64": step / res["floor"]["traffic_floor_f64_s"],
             "engine_step_over_traffic_floor_f32": step / res["floor"]["traffic_floor_f32_s"],
+            "engine_f32_step_over_traffic_floor_f32": step32 / res["floor"]["traffic_floor_f32_s"],
+            "engine_f32_step_over_f64_step": step32 / step,
         }
         out[clock] = res
     return out
@@ -261,7 +280,10 @@ def write_markdown(res, path):
                   f"float64: {t64['step'] / 1e9:.3f} GB a step; float32 decoder: {t32['step'] / 1e9:.3f} GB.", "",
                   "| measurement | CPU (ms) | wall (ms) | engine step / this (CPU) | (wall) |",
                   "| --- | ---: | ---: | ---: | ---: |",
-                  f"| engine, one step | {c['engine_step_s'] * 1e3:.2f} | {w['engine_step_s'] * 1e3:.2f} | 1 | 1 |"]
+                  f"| engine, one step (float64) | {c['engine_step_s'] * 1e3:.2f} | {w['engine_step_s'] * 1e3:.2f} | 1 | 1 |",
+                  f"| engine, one step (`network.precision = \"float32\"`, {b['spikes_per_step_f32']:.2f} spikes a "
+                  f"step) | {c['engine_step_f32_s'] * 1e3:.2f} | {w['engine_step_f32_s'] * 1e3:.2f} | "
+                  f"{c['engine_step_s'] / c['engine_step_f32_s']:.2f} | {w['engine_step_s'] / w['engine_step_f32_s']:.2f} |"]
         labels = {"stream_f64_s": "streaming read of the 12 x N float64 decoder",
                   "stream_f32_s": "streaming read of the 12 x N float32 decoder",
                   "traffic_floor_f64_s": "minimal-traffic greedy step, float64 decoder (kernel)",
@@ -286,8 +308,9 @@ def write_markdown(res, path):
                          + " |")
         r = c["ratios"]
         lines += ["", "Goals (issue 14): one step within 1.5 x of the minimal-traffic floor (float32 mode): "
-                  f"**{r['engine_step_over_traffic_floor_f32']:.2f} x** of the float32 floor "
-                  f"({r['engine_step_over_traffic_floor_f64']:.2f} x of the float64 one); at most 4 streaming "
+                  f"**{r['engine_f32_step_over_traffic_floor_f32']:.2f} x** of the float32 floor (the float64 "
+                  f"engine: {r['engine_step_over_traffic_floor_f32']:.2f} x of it, "
+                  f"{r['engine_step_over_traffic_floor_f64']:.2f} x of the float64 floor); at most 4 streaming "
                   f"passes over a float64 12 x N array: **{r['engine_step_over_stream_f64']:.1f}"
                   "** passes' worth.", ""]
     with open(path, "w") as f:
