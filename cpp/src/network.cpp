@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 namespace snnctrl {
@@ -124,11 +126,31 @@ Vec SpikeCodingNetwork::V() const {
   return out;
 }
 
-long SpikeCodingNetwork::first_non_finite_voltage() const {
-  const long N = V_.size();
-  for (long i = 0; i < N; ++i)
-    if (!std::isfinite(float32() ? static_cast<double>(V32_[i]) : V_(i))) return i;
+namespace {
+// Index of the first non-finite value, or -1. Checked every step, so the common all-finite
+// case is one branch-free pass over the bits (an all-ones exponent: inf or NaN), which the
+// compiler vectorises; the index is searched for only when that pass found one.
+template <class Bits, class S>
+long first_non_finite(const S* v, long n) {
+  static_assert(sizeof(Bits) == sizeof(S), "bit pattern of the same width");
+  constexpr int kMantissa = sizeof(S) == 8 ? 52 : 23;
+  constexpr Bits kExponent = (sizeof(S) == 8 ? Bits(0x7FF) : Bits(0xFF)) << kMantissa;
+  Bits any = 0;
+  for (long i = 0; i < n; ++i) {
+    Bits b;
+    std::memcpy(&b, v + i, sizeof b);
+    any |= static_cast<Bits>((b & kExponent) == kExponent);
+  }
+  if (!any) return -1;
+  for (long i = 0; i < n; ++i)
+    if (!std::isfinite(v[i])) return i;
   return -1;
+}
+}  // namespace
+
+long SpikeCodingNetwork::first_non_finite_voltage() const {
+  return float32() ? first_non_finite<std::uint32_t>(V32_.data(), static_cast<long>(V32_.size()))
+                   : first_non_finite<std::uint64_t>(V_.data(), V_.size());
 }
 
 void SpikeCodingNetwork::set_rates(const Vec& r) {

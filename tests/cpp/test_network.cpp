@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "scenarios.hpp"
@@ -160,5 +161,36 @@ TEST(Network, SpikeCapStopsARunawayNetwork) {
   } catch (const SimulationDiverged& e) {
     EXPECT_NE(std::string(e.what()).find("snn-lqr-msif"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("max_spikes_per_step"), std::string::npos);
+  }
+}
+
+// The per-step divergence check: the first non-finite voltage (inf or NaN) by index, in
+// both precisions, wherever it sits relative to the vectorised pass (first, middle, last).
+TEST(Network, FirstNonFiniteVoltageFindsTheFirstBadIndex) {
+  for (Precision p : {Precision::Float64, Precision::Float32}) {
+    NetworkConfig cfg;
+    cfg.N = 37;
+    cfg.lam = 0.1;
+    cfg.mu = 0.2;
+    cfg.precision = p;
+    const Mat G = Mat::Constant(2, cfg.N, 0.5);
+    const Vec T = spike_thresholds(G, cfg.lam, cfg.mu, cfg.nu, 2.0);
+    SpikeCodingNetwork net(cfg, G, T, 0.01, 1);
+    SpikeCodingNetwork::State st = net.save();
+    st.V.setConstant(0.25);
+    net.restore(st);
+    EXPECT_EQ(net.first_non_finite_voltage(), -1);
+    const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+    for (long k : {0L, 17L, 36L})
+      for (double bad : {inf, -inf, nan}) {
+        SpikeCodingNetwork::State s2 = st;
+        s2.V(k) = bad;
+        if (k < 36) s2.V(36) = nan;  // a later bad value must not be reported first
+        net.restore(s2);
+        EXPECT_EQ(net.first_non_finite_voltage(), k) << "precision " << static_cast<int>(p) << " value " << bad;
+      }
+    st.V.setConstant(3e38);  // large but finite in both precisions
+    net.restore(st);
+    EXPECT_EQ(net.first_non_finite_voltage(), -1);
   }
 }
