@@ -4,8 +4,6 @@
 
 #include "snnctrl/controllers.hpp"
 #include "snnctrl/network_isa.hpp"
-#include "snnctrl/network_lazy.hpp"
-#include "snnctrl/types.hpp"
 
 namespace py = pybind11;
 using namespace snnctrl;
@@ -26,14 +24,4 @@ void bind_network(py::module_& m) {
   m.def("isa_levels", &isa_levels, "Instruction-set levels this CPU can run, baseline first.");
   m.def("set_isa_level", &set_isa_level, py::arg("level"),
         "Use this level (one of isa_levels()) for runs started from now on; tests compare levels with it.");
-  m.def("lazy_greedy_min_neurons", &lazy_greedy_min_neurons,
-        "Networks of at least this many neurons defer spike updates (exact greedy, fewer passes); "
-        "results do not depend on it.");
-  m.def(
-      "set_lazy_greedy_min_neurons",
-      [](long n) {
-        if (n < 0) throw InvalidArgument("n", "must be >= 0, got " + std::to_string(n));
-        set_lazy_greedy_min_neurons(n);
-      },
-      py::arg("n"), "Set that size for networks built from now on (tests and benchmarks compare both paths).");
 }

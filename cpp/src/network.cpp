@@ -102,14 +102,6 @@ SpikeCodingNetwork::SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thre
       panel64_ = decoder_panel<double>(G_);
     }
   }
-  lazy_ = cfg_.spike_mode == SpikeMode::Impulse && !cfg_.dense_reference && N >= lazy_greedy_min_neurons();
-  if (lazy_) {
-    const int m = static_cast<int>(G_.rows()), deferred = std::min(cap_, kLazyGreedyMaxDeferred);
-    if (float32())
-      lazy32_.init(*kernels_, panel32_.data(), N, m, deferred);
-    else
-      lazy64_.init(*kernels_, panel64_.data(), N, m, deferred);
-  }
   update_effective_thresholds();
   y_.resize(G_.rows());
   w_.resize(G_.rows());
@@ -121,11 +113,9 @@ void SpikeCodingNetwork::update_effective_thresholds() {
   if (float32()) {
     T32_.resize(N);
     for (long i = 0; i < N; ++i) T32_[i] = active_[i] ? static_cast<float>(T_(i)) : kNeverFires<float>;
-    if (lazy_) lazy32_.set_thresholds(T32_.data());
   } else {
     T_eff_.resize(N);
     for (long i = 0; i < N; ++i) T_eff_(i) = active_[i] ? T_(i) : kNeverFires<double>;
-    if (lazy_) lazy64_.set_thresholds(T_eff_.data());
   }
 }
 
@@ -216,7 +206,7 @@ void SpikeCodingNetwork::step(const Drive& d, long step_index) {
     step_paper_code(d);
 }
 
-long SpikeCodingNetwork::fire_and_find_next(long i, bool lazy) {
+long SpikeCodingNetwork::fire_and_find_next(long i) {
   r_(i) += 1.0;
   y_ += G_.col(i);
   if (cfg_.dense_reference) {
@@ -229,7 +219,6 @@ long SpikeCodingNetwork::fire_and_find_next(long i, bool lazy) {
   if (float32()) {
     V32_[i] -= static_cast<float>(reset_self_);
     for (int j = 0; j < m; ++j) g32_[j] = panel32_[static_cast<std::size_t>(((i / L) * m + j) * L + i % L)];
-    if (lazy) return lazy32_.fire_and_find_next(i, g32_.data(), V32_.data(), T32_.data());
     kernels::SpikePass<float> a;
     a.V = V32_.data();
     a.T = T32_.data();
@@ -237,19 +226,11 @@ long SpikeCodingNetwork::fire_and_find_next(long i, bool lazy) {
     return kernels_->spike_f32(kernels::Panel<float>{panel32_.data(), N, m}, a);
   }
   V_(i) -= reset_self_;
-  if (lazy) return lazy64_.fire_and_find_next(i, G_.col(i).data(), V_.data(), T_eff_.data());
   kernels::SpikePass<double> a;
   a.V = V_.data();
   a.T = T_eff_.data();
   a.g = G_.col(i).data();
   return kernels_->spike_f64(kernels::Panel<double>{panel64_.data(), N, m}, a);
-}
-
-void SpikeCodingNetwork::finish_lazy_step() {
-  if (float32())
-    lazy32_.finish_step(V32_.data());
-  else
-    lazy64_.finish_step(V_.data());
 }
 
 long SpikeCodingNetwork::integrate_impulse_step(const Drive& d, double ea, double el, double phi, double psi) {
@@ -284,28 +265,14 @@ void SpikeCodingNetwork::step_impulse(const Drive& d, long step_index) {
   long best = integrate_impulse_step(d, ea, el, phi, psi);
   y_ *= el;
   spikes_.clear();
-  bool lazy = lazy_ && best >= 0;
-  if (lazy) {
-    if (float32())
-      lazy32_.begin_step(V32_.data(), T32_.data());
-    else
-      lazy64_.begin_step(V_.data(), T_eff_.data());
-  }
   for (int count = 0; best >= 0; ++count) {
-    if (count >= cap_) {
-      if (lazy) finish_lazy_step();  // the voltages as the eager passes leave them
+    if (count >= cap_)
       throw SimulationDiverged("network", step_index, -1,
                                "more than max_spikes_per_step = " + std::to_string(cap_) +
                                    " spikes in one step (runaway network)");
-    }
     spikes_.push_back(static_cast<int>(best));
-    best = fire_and_find_next(best, lazy);
-    if (lazy && (float32() ? lazy32_.gave_up() : lazy64_.gave_up())) {
-      finish_lazy_step();  // searching costs more than passes now: eager for the rest of the step
-      lazy = false;
-    }
+    best = fire_and_find_next(best);
   }
-  if (lazy) finish_lazy_step();
 }
 
 // step_paper_code: network_paper_code.cpp

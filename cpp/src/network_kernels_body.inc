@@ -221,33 +221,6 @@ long spike_pass(const Panel<S>& p, const SpikePass<S>& a) {
   return over_panel(p, a.V, a.T, nullptr, nullptr, SpikeOp<S>{a, p.m});
 }
 
-// Each chunk of the block's voltages stays in registers while the spikes are applied in
-// order; a partial block stores only its neurons' lanes.
-template <class S>
-void deferred_spikes(const DeferredSpikes<S>& d) {
-  typedef typename Lanes<S>::V V;
-  for (int p0 = 0; p0 < kParts<S>; p0 += kChunk<S>) {
-    V v[kChunk<S>];
-    S tail[kLanes] = {};
-    const bool full = d.lanes == kLanes;
-    if (!full)
-      for (long l = 0; l < d.lanes; ++l) tail[l] = d.V[l];
-    S* src = full ? d.V : tail;
-    for (int p = 0; p < kChunk<S>; ++p) v[p] = load<V>(src + (p0 + p) * kWidth<S>);
-    for (int q = d.q0; q < d.q1; ++q) {
-      V c[kChunk<S>];
-      weighted_rows(d.block, d.m, d.columns + static_cast<long>(q) * d.m, p0, c);
-      for (int p = 0; p < kChunk<S>; ++p) v[p] = v[p] - c[p];
-    }
-    for (int p = 0; p < kChunk<S>; ++p) store(src + (p0 + p) * kWidth<S>, v[p]);
-    if (!full) {
-      const long end = (p0 + kChunk<S>) * kWidth<S>;
-      for (long l = p0 * kWidth<S>; l < (d.lanes < end ? d.lanes : end); ++l) d.V[l] = tail[l];
-    }
-  }
-}
-
 extern const KernelSet kKernels;  // external linkage: network_kernels.cpp picks it
-const KernelSet kKernels = {kLevelName,         &step_pass<double>,       &spike_pass<double>,
-                            &step_pass<float>,  &spike_pass<float>,       &deferred_spikes<double>,
-                            &deferred_spikes<float>};
+const KernelSet kKernels = {kLevelName, &step_pass<double>, &spike_pass<double>, &step_pass<float>,
+                            &spike_pass<float>};

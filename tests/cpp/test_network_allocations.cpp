@@ -29,10 +29,7 @@ extern "C" void* malloc(std::size_t n) {
 using namespace snnctrl;
 
 TEST(NetworkAllocations, ImpulseStepsAllocateNothing) {
-  const long saved = lazy_greedy_min_neurons();
-  for (long lazy_from : {1L << 40, 0L})  // eager spike passes, then deferred ones (network_lazy.hpp)
   for (Precision precision : {Precision::Float64, Precision::Float32}) {
-    set_lazy_greedy_min_neurons(lazy_from);
     NetworkConfig cfg;
     cfg.N = 203;  // not a multiple of the kernels' block
     cfg.voltage_noise = 0.002;
@@ -52,6 +49,5 @@ TEST(NetworkAllocations, ImpulseStepsAllocateNothing) {
     EXPECT_EQ(g_mallocs - before, 0u);
     EXPECT_GT(spikes, 0);  // the loop really ran the spike passes
   }
-  set_lazy_greedy_min_neurons(saved);
 }
 #endif

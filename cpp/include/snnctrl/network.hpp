@@ -6,7 +6,6 @@
 #include <vector>
 
 #include "snnctrl/network_kernels.hpp"
-#include "snnctrl/network_lazy.hpp"
 #include "snnctrl/rng.hpp"
 #include "snnctrl/state_buffer.hpp"
 #include "snnctrl/scenario.hpp"
@@ -86,12 +85,8 @@ class SpikeCodingNetwork {
   long integrate_impulse_step(const Drive& d, double ea, double el, double phi, double psi);
   int most_excited() const;  // dense reference: active neuron furthest above threshold, or -1
   // Emits a spike of neuron i (r_i += 1, fast reset, its column taken off every voltage)
-  // and returns the next most excited neuron, or -1: one pass over the panel, or, with
-  // lazy (LazyGreedy, large N), the column deferred and only the blocks that can hold the
-  // next one searched.
-  long fire_and_find_next(long i, bool lazy);
-  // Brings deferred spike columns into every voltage (end of a lazy step).
-  void finish_lazy_step();
+  // and returns the next most excited neuron, or -1: one pass over the panel.
+  long fire_and_find_next(long i);
   void update_effective_thresholds();
   bool float32() const { return !V32_.empty(); }
 
@@ -104,9 +99,6 @@ class SpikeCodingNetwork {
   const kernels::KernelSet* kernels_;
   std::vector<double> panel64_;
   std::vector<float> panel32_, V32_, T32_, w32_, g32_;
-  bool lazy_ = false;  // large N: exact greedy with deferred spike updates (network_lazy.hpp)
-  LazyGreedy<double> lazy64_;
-  LazyGreedy<float> lazy32_;
   Vec T_eff_;
   double dt_, a_, kappa_, reset_self_;
   Vec V_, r_;  // V_: float64 voltages (float32 mode: V32_ instead, V_ only gives the shape)

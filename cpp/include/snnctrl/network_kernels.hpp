@@ -50,26 +50,12 @@ struct SpikePass {
   const S* g = nullptr;  // m: the spiking neuron's column
 };
 
-// Deferred spikes q0 .. q1-1 applied to one block (network_lazy.hpp), in spike order, each
-// as the spike pass does it per lane: V_k = V_k - sum_j G_jk g_j. block: the block's
-// m x kLanes weights; columns: m values per spike; lanes: the block's neurons (<= kLanes).
-template <class S>
-struct DeferredSpikes {
-  const S* block = nullptr;
-  const S* columns = nullptr;
-  S* V = nullptr;
-  int m = 0, q0 = 0, q1 = 0;
-  long lanes = 0;
-};
-
 struct KernelSet {
   const char* name;
   long (*step_f64)(const Panel<double>&, const StepPass<double>&);
   long (*spike_f64)(const Panel<double>&, const SpikePass<double>&);
   long (*step_f32)(const Panel<float>&, const StepPass<float>&);
   long (*spike_f32)(const Panel<float>&, const SpikePass<float>&);
-  void (*deferred_f64)(const DeferredSpikes<double>&);
-  void (*deferred_f32)(const DeferredSpikes<float>&);
 };
 
 // The level networks built from now on use: the best the CPU supports, or SNNCTRL_ISA
