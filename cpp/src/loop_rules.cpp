@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
+#include <functional>
+#include <vector>
 #include <sstream>
 
 #include <unistd.h>  // sysconf: the machine's physical memory
@@ -68,7 +69,14 @@ void check_run_memory(const Scenario& s) {
 }
 
 int distinct_neurons(const std::vector<int>& fired) {
-  return static_cast<int>(std::set<int>(fired.begin(), fired.end()).size());
+  // Called every step: no allocation in the common case. The paper-code step records
+  // each spiking neuron once in increasing order; impulse steps may repeat neurons.
+  if (std::adjacent_find(fired.begin(), fired.end(), std::greater_equal<int>()) == fired.end())
+    return static_cast<int>(fired.size());
+  thread_local std::vector<int> sorted;
+  sorted.assign(fired.begin(), fired.end());
+  std::sort(sorted.begin(), sorted.end());
+  return static_cast<int>(std::unique(sorted.begin(), sorted.end()) - sorted.begin());
 }
 
 double active_fraction(int distinct, int n_neurons) { return static_cast<double>(distinct) / n_neurons; }

@@ -173,3 +173,13 @@ TEST(Memory, ARunThatCannotFitIsRefusedWithTheEstimate) {
     EXPECT_NE(std::string(e.what()).find("GB of memory"), std::string::npos) << e.what();
   }
 }
+
+TEST(LoopRules, DistinctNeuronsCountsEachNeuronOnce) {
+  EXPECT_EQ(distinct_neurons({}), 0);
+  EXPECT_EQ(distinct_neurons({4}), 1);
+  EXPECT_EQ(distinct_neurons({0, 3, 7, 200}), 4);       // increasing (paper-code steps)
+  EXPECT_EQ(distinct_neurons({5, 2, 5, 9, 2, 2}), 3);   // repeats in any order (impulse steps)
+  EXPECT_EQ(distinct_neurons({1, 1}), 1);
+  EXPECT_EQ(distinct_neurons({3, 2, 1}), 3);
+  EXPECT_DOUBLE_EQ(active_fraction(distinct_neurons({5, 2, 5}), 8), 0.25);
+}
