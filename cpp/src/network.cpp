@@ -158,9 +158,23 @@ void SpikeCodingNetwork::add_drive(const Drive& d, double phi, double psi, Vec& 
     if (d.L_held.size()) out.noalias() += phi * (G_.transpose() * d.L_held * G_ * r_);
   } else {
     drive_weights(d, phi, psi);
-    out.noalias() += Gt_ * w_;
+    add_product(Gt_, w_, out);
   }
   if (kappa_ != 0.0) out += (psi * kappa_) * r_;
+}
+
+void SpikeCodingNetwork::add_product(const Mat& A, const Vec& x, Vec& out) const {
+  if (A.rows() < 2) {  // Eigen takes a dot product there
+    out.noalias() += A * x;
+    return;
+  }
+  kernels::ColumnMajorProduct p;
+  p.A = A.data();
+  p.rows = A.rows();
+  p.cols = A.cols();
+  p.x = x.data();
+  p.out = out.data();
+  kernels_->gemv_add(p);
 }
 
 int SpikeCodingNetwork::most_excited() const {

@@ -221,6 +221,121 @@ long spike_pass(const Panel<S>& p, const SpikePass<S>& a) {
   return over_panel(p, a.V, a.T, nullptr, nullptr, SpikeOp<S>{a, p.m});
 }
 
+// The paper-code RK4 passes (network_kernels.hpp) on a neuron group of type T: one
+// vector of kWidth<double> neurons or, for the last N mod kWidth, one double. The same
+// source for both, so a lane does exactly what the scalar tail does.
+template <bool kNoisy, bool kSpiked, class T>
+inline T paper_voltage(const PaperVoltagePass& a, T v, T c, T s, T xi1, T xi2, T xi3, T xi4, T gts) {
+  const double neg_lam = -a.lam;
+  if (kSpiked) c = (c - gts) - a.reset_self * s;
+  auto f = [&](T x, T noise) {
+    T out = neg_lam * x + c;
+    if (kNoisy) out = out + a.sigma * noise;
+    return a.h * out;
+  };
+  const T k1 = f(v, xi1);
+  const T k2 = f(v + 0.5 * k1, xi2);
+  const T k3 = f(v + 0.5 * k2, xi3);
+  const T k4 = f(v + k3, xi4);
+  return v + (((k1 + 2.0 * k2) + 2.0 * k3) + k4) / 6.0;
+}
+
+template <class T>
+inline T load_or_zero(const double* p, long i) {
+  return p ? load<T>(p + i) : T{};
+}
+template <>
+inline double load_or_zero<double>(const double* p, long i) {
+  return p ? p[i] : 0.0;
+}
+
+template <bool kNoisy, bool kSpiked>
+void paper_voltages_of(const PaperVoltagePass& a) {
+  typedef Lanes<double>::V V;
+  constexpr long W = kWidth<double>;
+  const long N = a.N;
+  const double* xi[4] = {};
+  if (kNoisy)
+    for (int st = 0; st < 4; ++st) xi[st] = a.xi + st * N;
+  auto group = [&](auto zero, long i) {
+    typedef decltype(zero) T;
+    const T v = load_or_zero<T>(a.V, i);
+    const T out = paper_voltage<kNoisy, kSpiked, T>(
+        a, v, load_or_zero<T>(a.drive, i), load_or_zero<T>(kSpiked ? a.s : nullptr, i), load_or_zero<T>(xi[0], i),
+        load_or_zero<T>(xi[1], i), load_or_zero<T>(xi[2], i), load_or_zero<T>(xi[3], i),
+        load_or_zero<T>(kSpiked ? a.gts : nullptr, i));
+    if constexpr (sizeof(T) == sizeof(double))
+      a.V[i] = out;
+    else
+      store(a.V + i, out);
+  };
+  long i = 0;
+  for (; i + W <= N; i += W) group(V{}, i);
+  for (; i < N; ++i) group(0.0, i);
+}
+
+void paper_voltages(const PaperVoltagePass& a) {
+  const bool noisy = a.xi != nullptr, spiked = a.gts != nullptr;
+  if (noisy && spiked)
+    paper_voltages_of<true, true>(a);
+  else if (noisy)
+    paper_voltages_of<true, false>(a);
+  else if (spiked)
+    paper_voltages_of<false, true>(a);
+  else
+    paper_voltages_of<false, false>(a);
+}
+
+template <class T>
+inline T paper_rate(const PaperRatePass& a, T r, T s) {
+  const double neg_lam = -a.lam;
+  auto g = [&](T x) { return a.h * (neg_lam * x + s); };
+  const T q1 = g(r);
+  const T q2 = g(r + 0.5 * q1);
+  const T q3 = g(r + 0.5 * q2);
+  const T q4 = g(r + q3);
+  return r + (((q1 + 2.0 * q2) + 2.0 * q3) + q4) / 6.0;
+}
+
+void paper_rates(const PaperRatePass& a) {
+  typedef Lanes<double>::V V;
+  constexpr long W = kWidth<double>;
+  long i = 0;
+  for (; i + W <= a.N; i += W) store(a.r + i, paper_rate(a, load<V>(a.r + i), load<V>(a.s + i)));
+  for (; i < a.N; ++i) a.r[i] = paper_rate(a, a.r[i], a.s[i]);
+}
+
+// kParts vectors of rows from row i over the columns j0 .. j1 - 1 of one block.
+template <int kParts>
+inline void gemv_rows(const ColumnMajorProduct& a, long i, long j0, long j1) {
+  typedef Lanes<double>::V V;
+  constexpr long W = kWidth<double>;
+  V c[kParts];
+  for (int p = 0; p < kParts; ++p) c[p] = V{};
+  for (long j = j0; j < j1; ++j) {
+    const double b = a.x[j];
+    const double* col = a.A + j * a.rows + i;
+    for (int p = 0; p < kParts; ++p) c[p] = c[p] + load<V>(col + p * W) * b;
+  }
+  for (int p = 0; p < kParts; ++p) store(a.out + i + p * W, load<V>(a.out + i + p * W) + c[p] * a.alpha);
+}
+
+void gemv_add(const ColumnMajorProduct& a) {
+  constexpr long W = kWidth<double>;
+  const long per_block = a.cols < 128 ? a.cols : (a.rows * static_cast<long>(sizeof(double)) < 32000 ? 16 : 4);
+  for (long j0 = 0; j0 < a.cols; j0 += per_block) {
+    const long j1 = j0 + per_block < a.cols ? j0 + per_block : a.cols;
+    long i = 0;
+    for (; i + 4 * W <= a.rows; i += 4 * W) gemv_rows<4>(a, i, j0, j1);
+    for (; i + W <= a.rows; i += W) gemv_rows<1>(a, i, j0, j1);
+    for (; i < a.rows; ++i) {
+      double c = 0;
+      for (long j = j0; j < j1; ++j) c = c + a.A[j * a.rows + i] * a.x[j];
+      a.out[i] = a.out[i] + c * a.alpha;
+    }
+  }
+}
+
 extern const KernelSet kKernels;  // external linkage: network_kernels.cpp picks it
-const KernelSet kKernels = {kLevelName, &step_pass<double>, &spike_pass<double>, &step_pass<float>,
+const KernelSet kKernels = {kLevelName, &paper_voltages, &paper_rates, &gemv_add, &step_pass<double>, &spike_pass<double>, &step_pass<float>,
                             &spike_pass<float>};

@@ -1,10 +1,11 @@
 // The published code's network step (network.spike_mode = "paper-code"), kept apart from
-// the impulse engine. One pass per RK4 stage over plain arrays, no temporaries: every
-// element sees the same IEEE operations in the same order as the Eigen expressions
-// it replaces (tests/cpp/test_network_paper_code.cpp keeps those as the reference).
+// the impulse engine. The RK4 of V and of r are passes over plain arrays at the run-time
+// instruction-set level (network_kernels.hpp), no temporaries: every element sees the
+// same IEEE operations in the same order as the Eigen expressions it replaces (tests/cpp/test_network_paper_code.cpp keeps those as the reference).
 #include <algorithm>
 
 #include "snnctrl/network.hpp"
+#include "snnctrl/network_kernels.hpp"
 
 namespace snnctrl {
 
@@ -33,29 +34,6 @@ void spike_column_sum(const Mat& G, const double* s, Vec& out, Vec& block) {
     }
     if (any)
       for (long i = 0; i < m; ++i) out[i] = out[i] + block[i];
-  }
-}
-
-// The four RK4 stages of V' = -lambda V + c + sigma xi_s, c = drive (- G^T G s - reset s
-// after spikes), per neuron in the order of the Eigen expressions of the reference.
-template <bool kNoisy, bool kSpiked>
-void rk4_voltages(long N, double h, double lam, double sigma, double reset_self, const double* drive,
-                  const double* gts, const double* s, const double* xi, double* V) {
-  const double neg_lam = -lam;
-  const double *xi1 = xi, *xi2 = xi + N, *xi3 = xi + 2 * N, *xi4 = xi + 3 * N;
-  for (long i = 0; i < N; ++i) {
-    double c = drive[i];
-    if constexpr (kSpiked) c = (c - gts[i]) - reset_self * s[i];
-    auto f = [&](double v, const double* noise) {
-      double out = neg_lam * v + c;
-      if constexpr (kNoisy) out = out + sigma * noise[i];
-      return h * out;
-    };
-    const double k1 = f(V[i], xi1);
-    const double k2 = f(V[i] + 0.5 * k1, xi2);
-    const double k3 = f(V[i] + 0.5 * k2, xi3);
-    const double k4 = f(V[i] + k3, xi4);
-    V[i] = V[i] + (((k1 + 2 * k2) + 2 * k3) + k4) / 6.0;
   }
 }
 
@@ -88,16 +66,20 @@ void SpikeCodingNetwork::step_paper_code(const Drive& d) {
   }
   if (noisy)
     for (int stage = 0; stage < 4; ++stage) rng_.fill_normal(xi + stage * N, N);
-  double* V = V_.data();
-  const double *drive = paper_drive_.data(), *gts = paper_gts_.data();
-  if (noisy && spiked)
-    rk4_voltages<true, true>(N, h, lam, sigma, reset_self_, drive, gts, s, xi, V);
-  else if (noisy)
-    rk4_voltages<true, false>(N, h, lam, sigma, reset_self_, drive, gts, s, xi, V);
-  else if (spiked)
-    rk4_voltages<false, true>(N, h, lam, sigma, reset_self_, drive, gts, s, xi, V);
-  else
-    rk4_voltages<false, false>(N, h, lam, sigma, reset_self_, drive, gts, s, xi, V);
+  // The RK4 stages at the network's instruction-set level (network_kernels.hpp).
+  kernels::PaperVoltagePass pass;
+  pass.V = V_.data();
+  pass.drive = paper_drive_.data();
+  pass.gts = spiked ? paper_gts_.data() : nullptr;
+  pass.s = s;
+  pass.xi = noisy ? xi : nullptr;
+  pass.N = N;
+  pass.h = h;
+  pass.lam = lam;
+  pass.sigma = sigma;
+  pass.reset_self = reset_self_;
+  kernels_->paper_voltages(pass);
+  const double* V = V_.data();
   spikes_.clear();
   for (long i = 0; i < N; ++i) {
     s[i] = 0.0;
@@ -106,17 +88,15 @@ void SpikeCodingNetwork::step_paper_code(const Drive& d) {
       s[i] = 1.0;
     }
   }
-  double* r = r_.data();
-  const double neg_lam = -lam;
-  for (long i = 0; i < N; ++i) {
-    auto g = [&](double x) { return h * (neg_lam * x + s[i]); };
-    const double q1 = g(r[i]);
-    const double q2 = g(r[i] + 0.5 * q1);
-    const double q3 = g(r[i] + 0.5 * q2);
-    const double q4 = g(r[i] + q3);
-    r[i] = r[i] + (((q1 + 2 * q2) + 2 * q3) + q4) / 6.0;
-  }
-  y_.noalias() = G_ * r_;
+  kernels::PaperRatePass rates;
+  rates.r = r_.data();
+  rates.s = s;
+  rates.N = N;
+  rates.h = h;
+  rates.lam = lam;
+  kernels_->paper_rates(rates);
+  y_.setZero();  // y = G r as Eigen evaluates it: zero, then the product added
+  add_product(G_, r_, y_);
 }
 
 }  // namespace snnctrl

@@ -165,3 +165,38 @@ TEST_F(NetworkKernels, UnknownLevelIsAnInvalidArgument) {
   EXPECT_THROW(set_isa_level("avx9"), InvalidArgument);
   EXPECT_EQ(isa_level(), before_);
 }
+
+// gemv_add against Eigen's own product, which it replaces: the same bits, column blocks
+// (128 columns and more) and the row tails (rows not a multiple of the lanes) included.
+TEST_F(NetworkKernels, GemvAddEqualsEigensProductAtEveryLevel) {
+  std::mt19937_64 gen(11);
+  std::normal_distribution<double> normal;
+  for (const std::string& level : isa_levels()) {
+    set_isa_level(level);
+    const kernels::KernelSet& ks = kernels::active_kernels();
+    for (long rows : {2L, 3L, 5L, 12L, 17L, 350L})
+      for (long cols : {1L, 4L, 12L, 127L, 128L, 350L}) {
+        Mat A(rows, cols);
+        Vec x(cols), out(rows);
+        for (long k = 0; k < A.size(); ++k) A.data()[k] = normal(gen);
+        for (long k = 0; k < cols; ++k) x(k) = normal(gen);
+        for (long k = 0; k < rows; ++k) out(k) = normal(gen);
+        for (double alpha : {1.0, -0.7}) {
+          Vec expect = out;
+          expect.noalias() += alpha * A * x;
+          Vec got = out;
+          kernels::ColumnMajorProduct p;
+          p.A = A.data();
+          p.rows = rows;
+          p.cols = cols;
+          p.x = x.data();
+          p.alpha = alpha;
+          p.out = got.data();
+          ks.gemv_add(p);
+          for (long i = 0; i < rows; ++i)
+            ASSERT_EQ(got(i), expect(i)) << level << " rows " << rows << " cols " << cols << " alpha " << alpha
+                                         << " row " << i;
+        }
+      }
+  }
+}

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "snnctrl/network.hpp"
+#include "snnctrl/network_isa.hpp"
 
 using namespace snnctrl;
 
@@ -94,11 +95,17 @@ struct Variant {
   int N;
 };
 
-}  // namespace
+// Restores the instruction-set level a test switched.
+class NetworkPaperCode : public ::testing::Test {
+ protected:
+  std::string before_ = isa_level();
+  ~NetworkPaperCode() override { set_isa_level(before_); }
+};
 
-TEST(NetworkPaperCode, StepEqualsTheEigenReferenceBitForBit) {
+void check_against_reference() {
   const Variant variants[] = {
-      {false, true, false, false, false, 41},  // the presets' case, N odd (unaligned rows)
+      {false, true, false, false, false, 350},  // the presets' N
+      {false, true, false, false, false, 41},  // N odd (unaligned rows)
       {false, true, false, false, false, 301},  // N >= 128: Eigen sums G s in blocks of 16 columns
       {false, false, false, false, false, 40},
       {false, true, true, true, true, 33},
@@ -139,5 +146,18 @@ TEST(NetworkPaperCode, StepEqualsTheEigenReferenceBitForBit) {
       spikes += got.spikes.size();
     }
     EXPECT_GT(spikes, 50) << "N = " << v.N;  // the held-pulse branch was exercised
+  }
+}
+
+}  // namespace
+
+// At every instruction-set level (the RK4 passes run in that level's lanes, the N mod
+// lanes rest in scalar code): the same bits as the scalar Eigen reference.
+TEST_F(NetworkPaperCode, StepEqualsTheEigenReferenceBitForBitAtEveryLevel) {
+  ASSERT_FALSE(isa_levels().empty());
+  for (const std::string& level : isa_levels()) {
+    SCOPED_TRACE("level " + level);
+    set_isa_level(level);  // networks built from here on use it
+    check_against_reference();
   }
 }

@@ -80,6 +80,9 @@ class SpikeCodingNetwork {
   void drive_weights(const Drive& d, double phi, double psi);
   // Adds G^T (phi c + psi L y0) + psi kappa r0, the whole deterministic drive of a step.
   void add_drive(const Drive& d, double phi, double psi, Vec& out);
+  // out += A x (column-major A) at the network's instruction-set level: the bits of
+  // Eigen's out.noalias() += A * x (network_kernels.hpp).
+  void add_product(const Mat& A, const Vec& x, Vec& out) const;
   // Decay, drive, noise and rate decay of a step in one pass over the panel (or, dense
   // reference, Eigen's dense products); returns the most excited neuron or -1.
   long integrate_impulse_step(const Drive& d, double ea, double el, double phi, double psi);

@@ -50,8 +50,46 @@ struct SpikePass {
   const S* g = nullptr;  // m: the spiking neuron's column
 };
 
+// The RK4 passes of the paper-code step (network_paper_code.cpp), per neuron i:
+//   c = drive_i  [c = (c - gts_i) - reset_self s_i];  f(v, xi) = h ((-lam v + c) [+ sigma xi_i]);
+//   k1 = f(V_i, xi1), k2 = f(V_i + 0.5 k1, xi2), k3 = f(V_i + 0.5 k2, xi3), k4 = f(V_i + k3, xi4);
+//   V_i = V_i + (((k1 + 2 k2) + 2 k3) + k4) / 6.
+// The bracketed terms only when gts / xi != nullptr (xi: the four stages' N normals in a row).
+struct PaperVoltagePass {
+  double* V = nullptr;
+  const double* drive = nullptr;
+  const double* gts = nullptr;  // G^T G s, with s the 0/1 spikes of the last step
+  const double* s = nullptr;
+  const double* xi = nullptr;
+  long N = 0;
+  double h = 0, lam = 0, sigma = 0, reset_self = 0;
+};
+// r_i' = -lam r_i + s_i by RK4: q(x) = h (-lam x + s_i), stages as above.
+struct PaperRatePass {
+  double* r = nullptr;
+  const double* s = nullptr;
+  long N = 0;
+  double h = 0, lam = 0;
+};
+
+// out = out + alpha (A x) for a column-major rows x cols matrix A (rows >= 2), summed as
+// Eigen 3.4's matrix-vector kernel does (GeneralMatrixVector.h), so bit-identical to
+// out.noalias() += alpha * A * x: the columns in blocks (all of them below 128 columns,
+// else 16, or 4 when a column exceeds 32000 bytes); per block and row, c = 0,
+// c = c + A(i, j) x_j in ascending j, then out_i = out_i + c alpha.
+struct ColumnMajorProduct {
+  const double* A = nullptr;
+  long rows = 0, cols = 0;
+  const double* x = nullptr;
+  double alpha = 1;
+  double* out = nullptr;
+};
+
 struct KernelSet {
   const char* name;
+  void (*paper_voltages)(const PaperVoltagePass&);
+  void (*paper_rates)(const PaperRatePass&);
+  void (*gemv_add)(const ColumnMajorProduct&);
   long (*step_f64)(const Panel<double>&, const StepPass<double>&);
   long (*spike_f64)(const Panel<double>&, const SpikePass<double>&);
   long (*step_f32)(const Panel<float>&, const StepPass<float>&);
