@@ -4,30 +4,67 @@
 
 namespace snnctrl {
 
-Vec3 GravityModel::acceleration(const Vec3& r) const {
-  const double r2 = r.squaredNorm(), rn = std::sqrt(r2);
-  Vec3 a = -mu / (r2 * rn) * r;
-  if (j2 != 0) {
+namespace {
+
+// |r|^2, |r| and the point mass's factor -mu / |r|^3. One derivative of the relative
+// orbit needs them three times (acceleration, relative difference, frame): computed
+// once they are the same bits as the separate evaluations.
+struct Radius {
+  double r2, rn, central;
+  Radius(const Vec3& r, double mu) : r2(r.squaredNorm()), rn(std::sqrt(r2)), central(-mu / (r2 * rn)) {}
+};
+
+Vec3 acceleration_at(const GravityModel& g, const Vec3& r, const Radius& R) {
+  Vec3 a = R.central * r;
+  if (g.j2 != 0) {
     // Zonal J2 about the inertial z axis.
-    const double z2 = r.z() * r.z() / r2;
-    const double k = -1.5 * j2 * mu * body_radius * body_radius / (r2 * r2 * rn);
+    const double z2 = r.z() * r.z() / R.r2;
+    const double k = -1.5 * g.j2 * g.mu * g.body_radius * g.body_radius / (R.r2 * R.r2 * R.rn);
     a += k * Vec3(r.x() * (1 - 5 * z2), r.y() * (1 - 5 * z2), r.z() * (3 - 5 * z2));
   }
   return a;
 }
 
-Vec3 GravityModel::difference(const Vec3& r, const Vec3& rho) const {
+Vec3 difference_at(const GravityModel& g, const Vec3& r, const Vec3& rho, const Radius& R) {
   // |r + rho|^2 / |r|^2 = 1 + q; F = (1 + q)^{3/2} - 1 evaluated without cancellation.
-  const double r2 = r.squaredNorm(), rn = std::sqrt(r2);
-  const double q = rho.dot(rho + 2 * r) / r2;
+  const double q = rho.dot(rho + 2 * r) / R.r2;
   const double F = q * (3 + 3 * q + q * q) / (1 + std::pow(1 + q, 1.5));
-  Vec3 d = -mu / (r2 * rn) * (rho - (r + rho) * (F / (1 + F)));
-  if (j2 != 0) {
-    GravityModel central = *this;
+  Vec3 d = R.central * (rho - (r + rho) * (F / (1 + F)));
+  if (g.j2 != 0) {
+    GravityModel central = g;
     central.j2 = 0;  // J2's part is small: its plain difference loses nothing that matters
-    d += (acceleration(r + rho) - central.acceleration(r + rho)) - (acceleration(r) - central.acceleration(r));
+    d += (g.acceleration(r + rho) - central.acceleration(r + rho)) - (g.acceleration(r) - central.acceleration(r));
   }
   return d;
+}
+
+// The LVLH axes of lvlh_frame, keeping h = r x v, |h|, h / |h| and r / |r| for its rate.
+struct Axes {
+  Mat3 axes;
+  Vec3 h, h_unit, r_unit;
+  double hn;
+};
+
+Axes lvlh_axes(const Kepler& t, const Radius& R) {
+  Axes f;
+  f.h = t.r.cross(t.v);
+  f.hn = f.h.norm();
+  f.r_unit = R.r2 > 0 ? Vec3(t.r / R.rn) : t.r;  // Eigen's normalized()
+  f.h_unit = f.h / f.hn;
+  const Vec3 z = -f.r_unit;
+  const Vec3 y = -f.h_unit;  // (-h) / |h|: the same bits
+  f.axes.col(0) = y.cross(z);
+  f.axes.col(1) = y;
+  f.axes.col(2) = z;
+  return f;
+}
+
+}  // namespace
+
+Vec3 GravityModel::acceleration(const Vec3& r) const { return acceleration_at(*this, r, Radius(r, mu)); }
+
+Vec3 GravityModel::difference(const Vec3& r, const Vec3& rho) const {
+  return difference_at(*this, r, rho, Radius(r, mu));
 }
 
 Kepler orbit_at_periapsis(double mu, double a, double e, double inclination) {
@@ -41,16 +78,12 @@ Kepler orbit_at_periapsis(double mu, double a, double e, double inclination) {
 }
 
 LvlhFrame lvlh_frame(const Kepler& t, const Vec3& acc) {
-  const Vec3 h = t.r.cross(t.v);
-  const double hn = h.norm(), r2 = t.r.squaredNorm();
-  const Vec3 z = -t.r.normalized();
-  const Vec3 y = -h / hn;
+  const Radius R(t.r, 0.0);
+  const Axes a = lvlh_axes(t, R);
   LvlhFrame f;
-  f.axes.col(0) = y.cross(z);
-  f.axes.col(1) = y;
-  f.axes.col(2) = z;
+  f.axes = a.axes;
   // Orbit-normal rate h / r^2, plus the roll rate an out-of-plane force causes.
-  f.omega = h / r2 + (std::sqrt(r2) * acc.dot(h / hn) / hn) * t.r.normalized();
+  f.omega = a.h / R.r2 + (R.rn * acc.dot(a.h_unit) / a.hn) * a.r_unit;
   return f;
 }
 
@@ -83,13 +116,13 @@ void TwoBodyRelative::set_x_lvlh(const Vec& x) {
 TwoBodyRelative::State TwoBodyRelative::derivative(const State& y, const Vec3& u) const {
   const Kepler t{y.segment<3>(0), y.segment<3>(3)};
   const Vec3 rho = y.segment<3>(6);
-  const Vec3 acc = g_.acceleration(t.r);
+  const Radius R(t.r, g_.mu);
   State d;
   d.segment<3>(0) = t.v;
-  d.segment<3>(3) = acc;
+  d.segment<3>(3) = acceleration_at(g_, t.r, R);
   d.segment<3>(6) = y.segment<3>(9);
   // Thrust fixed in the rotating LVLH frame: its inertial direction follows the target.
-  d.segment<3>(9) = g_.difference(t.r, rho) + lvlh_frame(t, acc).axes * u;
+  d.segment<3>(9) = difference_at(g_, t.r, rho, R) + lvlh_axes(t, R).axes * u;
   return d;
 }
 
@@ -99,10 +132,11 @@ TwoBodyRelative::State TwoBodyRelative::derivative(const State& y, const Vec3& u
 TwoBodyRelative::State TwoBodyRelative::gbs(const State& y0, const Vec3& u, double H) const {
   constexpr int kLevels = 6;
   std::array<State, kLevels> T;
+  const State d0 = derivative(y0, u);  // every level's first slope
   for (int j = 0; j < kLevels; ++j) {
     const int n = 2 * (j + 1);
     const double h = H / n;
-    State zm = y0, z = y0 + h * derivative(y0, u);
+    State zm = y0, z = y0 + h * d0;
     for (int m = 1; m < n; ++m) {
       State next = zm + 2 * h * derivative(z, u);
       zm = z;
