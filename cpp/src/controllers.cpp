@@ -170,7 +170,8 @@ class SpikingController final : public Controller {
   SpikeCodingNetwork build_network(const Scenario& s, std::uint64_t seed) {
     n_ = s.model.nx();
     scale_ = s.network.state_scale.size() ? s.network.state_scale : Vec::Ones(n_);
-    const Vec inv = scale_.cwiseInverse();
+    inv_scale_ = scale_.cwiseInverse();
+    const Vec& inv = inv_scale_;
     // Network coordinates xi = x / scale.
     A_ = inv.asDiagonal() * model_hat_.A * scale_.asDiagonal();
     B_ = inv.asDiagonal() * model_hat_.B;
@@ -216,7 +217,7 @@ class SpikingController final : public Controller {
   // Voltage drive for the step (network coordinates); see docs/theory.md section 6.
   // L depends on the step only through K, so it is rebuilt only when K changes.
   const Drive& drive(const Mat& K, const Vec& z, const Vec& u, const Vec& x_ref_dot) {
-    const Vec inv = scale_.cwiseInverse();
+    const Vec& inv = inv_scale_;
     const double lam = cfg_.lam;
     const bool leaky = cfg_.leak == VoltageLeak::Leaky;
     const long m = full_ && !ref_input_ ? 2 * n_ : n_;
@@ -272,7 +273,7 @@ class SpikingController final : public Controller {
   bool ref_input_;  // Fig. 3 with the desired state as an input (network.desired_state = "input")
   NetworkConfig cfg_;
   long n_ = 0;
-  Vec scale_;
+  Vec scale_, inv_scale_;  // 1 / scale, kept: drive() needs it every step
   Mat A_, B_, C_, Kc_S_, D_;
   Estimator gain_source_;  // the filter's covariance and gain (data independent: MSIF, Kalman)
   SpikeCodingNetwork network_;
