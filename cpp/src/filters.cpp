@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "column_product.hpp"
+
 namespace snnctrl {
 
 Vec saturate(const Vec& v, bool first_only) {
@@ -227,6 +229,13 @@ void Estimator::step(const Vec& u, const Vec& z, Rng* prediction_noise) {
 void Estimator::step_continuous(const Vec& u, const Vec& innovation, const Vec& z) {
   if (cfg_.integrator == FilterIntegrator::PaperCodeRk4) {
     // Published code: xhat' = A xhat + B u + K * innovation, innovation frozen.
+    const long n = x_.size();
+    if (n >= 2 && n < 128 && B_.cols() < 128 && K_.cols() < 128) {
+      paper_rk4(u, innovation);
+      return;
+    }
+    // 1 row (Eigen takes dot products) or 128 columns and more (column blocks): Eigen's
+    // expressions, which paper_rk4 repeats element by element.
     const Vec drive = B_ * u + K_ * innovation;
     auto f = [&](const Vec& x) -> Vec { return A_ * x + drive; };
     const Vec k1 = dt_ * f(x_);
@@ -242,6 +251,27 @@ void Estimator::step_continuous(const Vec& u, const Vec& innovation, const Vec& 
     state_gain_ = K_;
   }
   x_ = propagator_.Phi_x * x_ + propagator_.Phi_u * u + propagator_.Phi_z * z;
+}
+
+void Estimator::paper_rk4(const Vec& u, const Vec& innovation) {
+  // The operations of step_continuous's Eigen expressions, each element in their order,
+  // over scratch arrays: drive = B u + K v; k = dt ((A arg) + drive); the arguments
+  // x + k1 / 2, x + k2 / 2, x + k3; x = x + (((k1 + 2 k2) + 2 k3) + k4) / 6.
+  const long n = x_.size();
+  rk4_scratch_.resize(static_cast<std::size_t>(8 * n));
+  double *bu = rk4_scratch_.data(), *kv = bu + n, *ax = kv + n, *arg = ax + n;
+  double* k[4] = {arg + n, arg + 2 * n, arg + 3 * n, arg + 4 * n};
+  detail::multiply_columns(B_, u.data(), bu);
+  detail::multiply_columns(K_, innovation.data(), kv);
+  for (long i = 0; i < n; ++i) bu[i] = bu[i] + kv[i];  // the drive
+  double* x = x_.data();
+  for (int st = 0; st < 4; ++st) {
+    detail::multiply_columns(A_, st == 0 ? x : arg, ax);
+    for (long i = 0; i < n; ++i) k[st][i] = dt_ * (ax[i] + bu[i]);
+    if (st < 3)
+      for (long i = 0; i < n; ++i) arg[i] = st < 2 ? x[i] + 0.5 * k[st][i] : x[i] + k[st][i];
+  }
+  for (long i = 0; i < n; ++i) x[i] = x[i] + (((k[0][i] + 2 * k[1][i]) + 2 * k[2][i]) + k[3][i]) / 6.0;
 }
 
 void Estimator::step_discrete(const Vec& u, const Vec& z) {

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "column_product.hpp"
+
 namespace snnctrl {
 
 Plant::Plant(const Scenario& s, std::uint64_t seed)
@@ -53,20 +55,6 @@ void Plant::step(const Vec& u) {
   ++k_;
 }
 
-namespace {
-// out = M v, each sum in ascending column order from 0: Eigen's matrix-vector kernel for
-// fewer than 128 columns (one column block), which the RK4 below replaces.
-void multiply(const Mat& M, const double* v, double* __restrict out) {
-  const long rows = M.rows(), cols = M.cols();
-  for (long i = 0; i < rows; ++i) out[i] = 0.0;
-  for (long j = 0; j < cols; ++j) {
-    const double b = v[j];
-    const double* c = M.data() + j * rows;
-    for (long i = 0; i < rows; ++i) out[i] = out[i] + c[i] * b;
-  }
-}
-}  // namespace
-
 void Plant::step_paper_code_rk4(const Vec& u) {
   // Published code: RK4 of A x + B u + sqrt(Q) randn, a fresh draw in every stage.
   const long n = x_.size();
@@ -83,12 +71,12 @@ void Plant::step_paper_code_rk4(const Vec& u) {
   rk4_scratch_.resize(9 * n);
   double *xi = rk4_scratch_.data(), *w = xi + n, *ax = w + n, *bu = ax + n, *arg = bu + n;
   double* k[4] = {arg + n, arg + 2 * n, arg + 3 * n, arg + 4 * n};
-  multiply(B_, u.data(), bu);  // the same in every stage
+  detail::multiply_columns(B_, u.data(), bu);  // the same in every stage
   double* x = x_.data();
   for (int st = 0; st < 4; ++st) {
     process_rng_.fill_normal(xi, n);
-    multiply(Lq_, xi, w);
-    multiply(A_, st == 0 ? x : arg, ax);
+    detail::multiply_columns(Lq_, xi, w);
+    detail::multiply_columns(A_, st == 0 ? x : arg, ax);
     for (long i = 0; i < n; ++i) k[st][i] = dt_ * ((ax[i] + bu[i]) + w[i]);
     if (st < 3)  // the next stage's argument: x + k1 / 2, x + k2 / 2, x + k3
       for (long i = 0; i < n; ++i) arg[i] = st < 2 ? x[i] + 0.5 * k[st][i] : x[i] + k[st][i];

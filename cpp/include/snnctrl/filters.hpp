@@ -1,6 +1,7 @@
 // Kalman (sampled update, Kalman-Bucy or discrete), SIF and MSIF estimators with ZOH-held inputs.
 #pragma once
 #include <memory>
+#include <vector>
 
 #include "snnctrl/rng.hpp"
 #include "snnctrl/scenario.hpp"
@@ -67,6 +68,8 @@ class Estimator {
  private:
   void step_continuous(const Vec& u, const Vec& innovation_or_z, const Vec& z);
   void step_discrete(const Vec& u, const Vec& z);
+  // step_continuous's published-code RK4 over rk4_scratch_ (the same bits, no allocation).
+  void paper_rk4(const Vec& u, const Vec& innovation);
 
   FilterKind kind_;
   Mat A_, B_, C_, Q_, R_, Rc_, Rc_inv_, S_;  // S_ = C^T Rc^-1 C
@@ -83,6 +86,7 @@ class Estimator {
   Mat state_gain_;  // gain the cached state propagator was built for
   FilterPropagator propagator_;
   Mat Ad_, Bd_, Qd_;
+  std::vector<double> rk4_scratch_;  // paper_rk4's vectors
 };
 
 }  // namespace snnctrl
