@@ -62,15 +62,16 @@ void run_loop(const Scenario& s, const std::string& method, std::uint64_t seed, 
     const Vec u = ctrl->command(plant.x(), &saturated);
     if (saturated && k < K) ++r.saturated_steps;
     const Vec xhat = ctrl->estimate();
+    const Vec p_diag = ctrl->covariance_diagonal();
     check_divergence(s, method, k, plant.x(), xhat, u);
     long where = 0;
-    if (const char* why = estimator_divergence(*ctrl, z, &where))
+    if (const char* why = estimator_divergence(*ctrl, z, xhat, p_diag, &where))
       throw SimulationDiverged(method, k, static_cast<int>(where), why);
     r.x.row(k) = plant.x().transpose();
     r.x_hat.row(k) = xhat.transpose();
     r.u.row(k) = u.transpose();
     r.z.row(k) = z.transpose();
-    r.P_diag.row(k) = ctrl->covariance_diagonal().transpose();
+    r.P_diag.row(k) = p_diag.transpose();
     recorded = k + 1;
     if (net && k > 0) {
       const auto& sp = net->last_spikes();

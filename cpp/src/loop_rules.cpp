@@ -39,9 +39,13 @@ double physical_memory_bytes() {
 }  // namespace
 
 const char* estimator_divergence(const Controller& c, const Vec& z, long* index) {
+  return estimator_divergence(c, z, c.estimate(), c.covariance_diagonal(), index);
+}
+
+const char* estimator_divergence(const Controller& c, const Vec& z, const Vec& xhat, const Vec& p_diag, long* index) {
   if ((*index = non_finite(z)) >= 0) return "measurement z is not finite";
-  if ((*index = non_finite(c.estimate())) >= 0) return "estimate is not finite";
-  if ((*index = non_finite(c.covariance_diagonal())) >= 0) return "estimator covariance P is not finite";
+  if ((*index = non_finite(xhat)) >= 0) return "estimate is not finite";
+  if ((*index = non_finite(p_diag)) >= 0) return "estimator covariance P is not finite";
   if (const SpikeCodingNetwork* net = c.network())
     if ((*index = net->first_non_finite_voltage()) >= 0) return "a network voltage is not finite (index: the neuron)";
   *index = 0;

@@ -20,6 +20,8 @@ const char* state_divergence(double xi, double bound);
 // of its covariance or (spiking methods) a neuron's voltage is not finite; null when all
 // are finite, else *index is the element. Every method, engine and FMU alike.
 const char* estimator_divergence(const Controller& c, const Vec& z, long* index);
+// The same with c.estimate() and c.covariance_diagonal() at hand (the engine records them).
+const char* estimator_divergence(const Controller& c, const Vec& z, const Vec& xhat, const Vec& p_diag, long* index);
 
 // Memory a recorded run of `s` needs at least (the time series, the network's
 // matrices; spike events come on top), in bytes.
