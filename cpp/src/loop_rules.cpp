@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
+#include <functional>
+#include <vector>
 #include <sstream>
 
 #include <unistd.h>  // sysconf: the machine's physical memory
@@ -38,9 +39,13 @@ double physical_memory_bytes() {
 }  // namespace
 
 const char* estimator_divergence(const Controller& c, const Vec& z, long* index) {
+  return estimator_divergence(c, z, c.estimate(), c.covariance_diagonal(), index);
+}
+
+const char* estimator_divergence(const Controller& c, const Vec& z, const Vec& xhat, const Vec& p_diag, long* index) {
   if ((*index = non_finite(z)) >= 0) return "measurement z is not finite";
-  if ((*index = non_finite(c.estimate())) >= 0) return "estimate is not finite";
-  if ((*index = non_finite(c.covariance_diagonal())) >= 0) return "estimator covariance P is not finite";
+  if ((*index = non_finite(xhat)) >= 0) return "estimate is not finite";
+  if ((*index = non_finite(p_diag)) >= 0) return "estimator covariance P is not finite";
   if (const SpikeCodingNetwork* net = c.network())
     if ((*index = net->first_non_finite_voltage()) >= 0) return "a network voltage is not finite (index: the neuron)";
   *index = 0;
@@ -68,7 +73,14 @@ void check_run_memory(const Scenario& s) {
 }
 
 int distinct_neurons(const std::vector<int>& fired) {
-  return static_cast<int>(std::set<int>(fired.begin(), fired.end()).size());
+  // Called every step: no allocation in the common case. The paper-code step records
+  // each spiking neuron once in increasing order; impulse steps may repeat neurons.
+  if (std::adjacent_find(fired.begin(), fired.end(), std::greater_equal<int>()) == fired.end())
+    return static_cast<int>(fired.size());
+  thread_local std::vector<int> sorted;
+  sorted.assign(fired.begin(), fired.end());
+  std::sort(sorted.begin(), sorted.end());
+  return static_cast<int>(std::unique(sorted.begin(), sorted.end()) - sorted.begin());
 }
 
 double active_fraction(int distinct, int n_neurons) { return static_cast<double>(distinct) / n_neurons; }
