@@ -1,6 +1,7 @@
 #include "snnctrl/network.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -90,7 +91,12 @@ SpikeCodingNetwork::SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thre
   cap_ = cfg_.max_spikes_per_step > 0 ? cfg_.max_spikes_per_step : static_cast<int>(std::min<long>(4 * N + 100, 1L << 30));
   spikes_.reserve(static_cast<std::size_t>(std::min<long>(cap_, 4 * N + 100)));  // no growth in the loop
   if (cfg_.dense_reference) dense_GtG_ = G_.transpose() * G_;
-  if (cfg_.spike_mode == SpikeMode::PaperCode) Gt_ = G_.transpose();
+  // Large float64 networks stream memory every pass: there Eigen's column-major products
+  // over G^T (12 column streams) ran faster than the fused panel passes (docs/performance.md),
+  // with the same sums in the same order, so the same bits.
+  column_major_ = cfg_.spike_mode == SpikeMode::Impulse && !cfg_.dense_reference &&
+                  cfg_.precision != Precision::Float32 && N >= column_major_min_neurons();
+  if (cfg_.spike_mode == SpikeMode::PaperCode || column_major_) Gt_ = G_.transpose();
   kernels_ = &kernels::active_kernels();
   if (cfg_.spike_mode == SpikeMode::Impulse && !cfg_.dense_reference) {
     if (cfg_.precision == Precision::Float32) {
@@ -98,7 +104,7 @@ SpikeCodingNetwork::SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thre
       V32_.assign(N, 0.0f);
       w32_.resize(G_.rows());
       g32_.resize(G_.rows());
-    } else {
+    } else if (!column_major_) {
       panel64_ = decoder_panel<double>(G_);
     }
   }
@@ -240,6 +246,10 @@ long SpikeCodingNetwork::fire_and_find_next(long i) {
     return kernels_->spike_f32(kernels::Panel<float>{panel32_.data(), N, m}, a);
   }
   V_(i) -= reset_self_;
+  if (column_major_) {
+    V_.noalias() -= Gt_ * G_.col(i);
+    return largest_margin();
+  }
   kernels::SpikePass<double> a;
   a.V = V_.data();
   a.T = T_eff_.data();
@@ -267,9 +277,35 @@ long SpikeCodingNetwork::integrate_impulse_step(const Drive& d, double ea, doubl
     return impulse_step_pass(*kernels_, panel32_, m, V32_.data(), T32_.data(), r_, w32_.data(), ea, el, rate_gain,
                              noise, noise_gain);
   }
+  if (column_major_) {  // the fused pass's operations, one Eigen pass each, in its order
+    V_ *= ea;
+    V_.noalias() += Gt_ * w_;
+    if (rate_gain != 0.0) V_ += rate_gain * r_;
+    if (noisy) V_ += noise_gain * buffer_;
+    r_ *= el;
+    return largest_margin();
+  }
   return impulse_step_pass(*kernels_, panel64_, m, V_.data(), T_eff_.data(), r_, w_.data(), ea, el, rate_gain, noise,
                            noise_gain);
 }
+
+long SpikeCodingNetwork::largest_margin() const {
+  long best = -1;
+  double best_margin = 0.0;
+  const double *V = V_.data(), *T = T_eff_.data();
+  for (long i = 0; i < V_.size(); ++i) {
+    const double m = V[i] - T[i];
+    if (m > best_margin) best_margin = m, best = i;
+  }
+  return best;
+}
+
+namespace {
+std::atomic<long> g_column_major_min_neurons{65536};
+}  // namespace
+
+long column_major_min_neurons() { return g_column_major_min_neurons.load(); }
+void set_column_major_min_neurons(long n) { g_column_major_min_neurons.store(n); }
 
 void SpikeCodingNetwork::step_impulse(const Drive& d, long step_index) {
   const double h = dt_, lam = cfg_.lam;

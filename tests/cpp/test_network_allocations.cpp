@@ -29,7 +29,10 @@ extern "C" void* malloc(std::size_t n) {
 using namespace snnctrl;
 
 TEST(NetworkAllocations, ImpulseStepsAllocateNothing) {
+  const long saved = column_major_min_neurons();
+  for (long column_major_from : {1L << 40, 0L})  // the panel kernels, then the column-major path
   for (Precision precision : {Precision::Float64, Precision::Float32}) {
+    set_column_major_min_neurons(column_major_from);
     NetworkConfig cfg;
     cfg.N = 203;  // not a multiple of the kernels' block
     cfg.voltage_noise = 0.002;
@@ -49,5 +52,6 @@ TEST(NetworkAllocations, ImpulseStepsAllocateNothing) {
     EXPECT_EQ(g_mallocs - before, 0u);
     EXPECT_GT(spikes, 0);  // the loop really ran the spike passes
   }
+  set_column_major_min_neurons(saved);
 }
 #endif

@@ -33,6 +33,13 @@ PaperWeights paper_weights(const Mat& A, const Mat& B, const Mat& C, const Mat& 
 // T_i = (|G_i|^2 + nu lambda + mu lambda^2) / divisor.
 Vec spike_thresholds(const Mat& G, double lam, double mu, double nu, double divisor);
 
+// Impulse-mode float64 networks built from now on with at least this many neurons run
+// their passes as Eigen column-major products over G^T instead of the fused panel kernels
+// (faster once every pass streams from memory; bit-identical either way). Default 65536;
+// tests and benchmarks move it.
+long column_major_min_neurons();
+void set_column_major_min_neurons(long n);
+
 class SpikeCodingNetwork {
  public:
   SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thresholds, double dt, std::uint64_t seed);
@@ -91,11 +98,14 @@ class SpikeCodingNetwork {
   // and returns the next most excited neuron, or -1: one pass over the panel.
   long fire_and_find_next(long i);
   void update_effective_thresholds();
+  // Column-major path: the smallest index of the largest margin V - T_eff > 0, or -1.
+  long largest_margin() const;
   bool float32() const { return !V32_.empty(); }
 
   NetworkConfig cfg_;
   Mat G_;
-  Mat Gt_;  // paper-code only: G^T column-major, G^T w as N-long axpys
+  Mat Gt_;  // paper-code and the column-major path: G^T column-major
+  bool column_major_ = false;  // large float64 impulse networks (column_major_min_neurons)
   Vec T_;
   // Impulse mode's hot loop (network_kernels.hpp): G in blocks of kernels::kLanes neurons,
   // thresholds with +inf for silenced neurons, in the precision of the voltages.

@@ -1,0 +1,111 @@
+// The column-major path of large float64 networks (Eigen products over G^T,
+// column_major_min_neurons) against the fused panel kernels: the same trajectory, estimates,
+// commands and spikes, bit for bit, at every instruction-set level, through silencing, an
+// outlier burst and the spike cap. float32 networks keep the panel (checked unchanged too).
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "scenarios.hpp"
+#include "snnctrl/closed_loop.hpp"
+#include "snnctrl/types.hpp"
+#include "snnctrl/network_isa.hpp"
+#include "snnctrl/network.hpp"
+
+namespace snnctrl {
+namespace {
+
+// Runs s with every network on the panel kernels and with every float64 network on the
+// column-major path, at every instruction-set level this CPU has.
+std::vector<SimulationResult> run_both(const Scenario& s, const std::string& method, std::uint64_t seed) {
+  const long saved = column_major_min_neurons();
+  const std::string level = isa_level();
+  std::vector<SimulationResult> out;
+  for (const std::string& l : isa_levels()) {
+    set_isa_level(l);
+    for (long min_n : {1L << 40, 0L}) {
+      set_column_major_min_neurons(min_n);
+      out.push_back(simulate(s, method, seed));
+    }
+  }
+  set_column_major_min_neurons(saved);
+  set_isa_level(level);
+  return out;
+}
+
+bool same_bits(const Mat& a, const Mat& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
+}
+
+// Every run equals the first (the panel kernels at the baseline level).
+void expect_identical(const std::vector<SimulationResult>& runs) {
+  const SimulationResult& e = runs.front();
+  for (std::size_t k = 1; k < runs.size(); ++k) {
+    const SimulationResult& r = runs[k];
+    EXPECT_TRUE(same_bits(e.x, r.x)) << "run " << k;
+    EXPECT_TRUE(same_bits(e.x_hat, r.x_hat)) << "run " << k;
+    EXPECT_TRUE(same_bits(e.u, r.u)) << "run " << k;
+    EXPECT_EQ(e.spike_steps, r.spike_steps) << "run " << k;
+    EXPECT_EQ(e.spike_neurons, r.spike_neurons) << "run " << k;
+  }
+}
+
+class ColumnMajorEqualsPanel : public ::testing::TestWithParam<Precision> {};
+
+TEST_P(ColumnMajorEqualsPanel, RendezvousWithNoise) {
+  Scenario s = fixtures::rendezvous(400, 350);  // 350 = 10 full blocks and a partial one
+  s.network.precision = GetParam();
+  const auto r = run_both(s, "snn-lqr-msif", 3);
+  expect_identical(r);
+  EXPECT_GT(r.front().spike_steps.size(), 100u);
+}
+
+TEST_P(ColumnMajorEqualsPanel, SilencingAndOutlierBurst) {
+  Scenario s = fixtures::rendezvous(300, 700);
+  s.network.precision = GetParam();
+  Silencing ev;
+  ev.t = 10.0;
+  ev.fraction = 0.4;
+  s.network.silencing.push_back(ev);
+  s.noise.outliers.push_back(Outlier{15.0, 300.0});  // hundreds of spikes in one step
+  const auto r = run_both(s, "snn-lqr-msif", 5);
+  expect_identical(r);
+  std::size_t burst = 0, run = 0;
+  for (std::size_t k = 1; k < r.front().spike_steps.size(); ++k) {
+    run = r.front().spike_steps[k] == r.front().spike_steps[k - 1] ? run + 1 : 0;
+    burst = std::max(burst, run + 1);
+  }
+  EXPECT_GT(burst, 50u);  // the burst did happen
+}
+
+TEST_P(ColumnMajorEqualsPanel, WorkbenchBothMethods) {
+  Scenario s = fixtures::workbench(300, 130);
+  s.network.precision = GetParam();
+  for (const char* method : {"snn-lqr-msif", "snn-msif+lqr"}) expect_identical(run_both(s, method, 7));
+}
+
+TEST_P(ColumnMajorEqualsPanel, SpikeCapStopsBothAlike) {
+  Scenario s = fixtures::rendezvous(200, 300);
+  s.network.precision = GetParam();
+  s.network.max_spikes_per_step = 3;
+  s.noise.outliers.push_back(Outlier{5.0, 300.0});
+  std::string panel_error, column_error;
+  const long saved = column_major_min_neurons();
+  for (long min_n : {1L << 40, 0L}) {
+    set_column_major_min_neurons(min_n);
+    try {
+      simulate(s, "snn-lqr-msif", 2);
+    } catch (const SimulationDiverged& e) {
+      (min_n ? panel_error : column_error) = e.what();
+    }
+  }
+  set_column_major_min_neurons(saved);
+  EXPECT_FALSE(panel_error.empty());
+  EXPECT_EQ(panel_error, column_error);
+}
+
+INSTANTIATE_TEST_SUITE_P(Precisions, ColumnMajorEqualsPanel, ::testing::Values(Precision::Float64, Precision::Float32));
+
+}  // namespace
+}  // namespace snnctrl
