@@ -205,16 +205,13 @@ void SpikeCodingNetwork::add_product(const Mat& A, const Vec& x, Vec& out) const
   kernels_->gemv_add(p);
 }
 
-int SpikeCodingNetwork::most_excited() const {
-  int best = -1;
+long SpikeCodingNetwork::most_excited() const {
+  long best = -1;
   double best_margin = 0.0;
-  const long N = V_.size();
-  for (long i = 0; i < N; ++i) {
-    const double m = V_(i) - T_(i);
-    if (m > best_margin && active_[i]) {
-      best_margin = m;
-      best = static_cast<int>(i);
-    }
+  const double *V = V_.data(), *T = T_eff_.data();  // silenced: T = +inf, never above
+  for (long i = 0; i < V_.size(); ++i) {
+    const double m = V[i] - T[i];
+    if (m > best_margin) best_margin = m, best = i;
   }
   return best;
 }
@@ -229,9 +226,12 @@ void SpikeCodingNetwork::step(const Drive& d, long step_index) {
 long SpikeCodingNetwork::fire_and_find_next(long i) {
   r_(i) += 1.0;
   y_ += G_.col(i);
-  if (cfg_.dense_reference) {
+  if (cfg_.dense_reference || column_major_) {
     V_(i) -= reset_self_;
-    V_ -= dense_GtG_.col(i);
+    if (cfg_.dense_reference)
+      V_ -= dense_GtG_.col(i);
+    else
+      V_.noalias() -= Gt_ * G_.col(i);
     return most_excited();
   }
   const long N = V_.size(), L = kernels::kLanes;
@@ -246,10 +246,6 @@ long SpikeCodingNetwork::fire_and_find_next(long i) {
     return kernels_->spike_f32(kernels::Panel<float>{panel32_.data(), N, m}, a);
   }
   V_(i) -= reset_self_;
-  if (column_major_) {
-    V_.noalias() -= Gt_ * G_.col(i);
-    return largest_margin();
-  }
   kernels::SpikePass<double> a;
   a.V = V_.data();
   a.T = T_eff_.data();
@@ -261,7 +257,7 @@ long SpikeCodingNetwork::integrate_impulse_step(const Drive& d, double ea, doubl
   const bool noisy = cfg_.voltage_noise > 0;
   const double noise_gain = cfg_.voltage_noise * std::sqrt(dt_);
   if (noisy) rng_.fill_normal(buffer_.data(), buffer_.size());
-  if (cfg_.dense_reference) {
+  if (cfg_.dense_reference || column_major_) {  // one Eigen pass per term, in the fused pass's order
     V_ *= ea;
     add_drive(d, phi, psi, V_);
     if (noisy) V_ += noise_gain * buffer_;
@@ -277,27 +273,8 @@ long SpikeCodingNetwork::integrate_impulse_step(const Drive& d, double ea, doubl
     return impulse_step_pass(*kernels_, panel32_, m, V32_.data(), T32_.data(), r_, w32_.data(), ea, el, rate_gain,
                              noise, noise_gain);
   }
-  if (column_major_) {  // the fused pass's operations, one Eigen pass each, in its order
-    V_ *= ea;
-    V_.noalias() += Gt_ * w_;
-    if (rate_gain != 0.0) V_ += rate_gain * r_;
-    if (noisy) V_ += noise_gain * buffer_;
-    r_ *= el;
-    return largest_margin();
-  }
   return impulse_step_pass(*kernels_, panel64_, m, V_.data(), T_eff_.data(), r_, w_.data(), ea, el, rate_gain, noise,
                            noise_gain);
-}
-
-long SpikeCodingNetwork::largest_margin() const {
-  long best = -1;
-  double best_margin = 0.0;
-  const double *V = V_.data(), *T = T_eff_.data();
-  for (long i = 0; i < V_.size(); ++i) {
-    const double m = V[i] - T[i];
-    if (m > best_margin) best_margin = m, best = i;
-  }
-  return best;
 }
 
 namespace {

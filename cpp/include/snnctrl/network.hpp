@@ -91,15 +91,16 @@ class SpikeCodingNetwork {
   // Eigen's out.noalias() += A * x (network_kernels.hpp).
   void add_product(const Mat& A, const Vec& x, Vec& out) const;
   // Decay, drive, noise and rate decay of a step in one pass over the panel (or, dense
-  // reference, Eigen's dense products); returns the most excited neuron or -1.
+  // reference and column-major path, one Eigen pass per term); returns the most excited
+  // neuron or -1.
   long integrate_impulse_step(const Drive& d, double ea, double el, double phi, double psi);
-  int most_excited() const;  // dense reference: active neuron furthest above threshold, or -1
+  // Dense reference and column-major path: the smallest index of the largest margin
+  // V - T_eff > 0 (silenced neurons never), or -1.
+  long most_excited() const;
   // Emits a spike of neuron i (r_i += 1, fast reset, its column taken off every voltage)
   // and returns the next most excited neuron, or -1: one pass over the panel.
   long fire_and_find_next(long i);
   void update_effective_thresholds();
-  // Column-major path: the smallest index of the largest margin V - T_eff > 0, or -1.
-  long largest_margin() const;
   bool float32() const { return !V32_.empty(); }
 
   NetworkConfig cfg_;
