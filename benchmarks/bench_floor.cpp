@@ -88,6 +88,29 @@ struct Xoshiro {
   double uniform() { return ((next() >> 11) + 0.5) * 0x1.0p-53; }  // in (0, 1)
 };
 
+// Four xoshiro256+ lanes stepped side by side: the loop over lanes vectorises (-mavx2), so
+// the random bits of a vector of normals cost a few instructions each, as in the engine's
+// four-lane voltage-noise generator (cpp/src/normal_kernels.cpp).
+struct Xoshiro4 {
+  std::uint64_t s[4][4];  // s[k][l]: word k of lane l
+  explicit Xoshiro4(Xoshiro& seeder) {
+    for (auto& word : s)
+      for (auto& lane : word) lane = seeder.next();
+  }
+  void next4(std::uint64_t* out) {
+    for (int l = 0; l < 4; ++l) {
+      out[l] = s[0][l] + s[3][l];
+      const std::uint64_t t = s[1][l] << 17;
+      s[2][l] ^= s[0][l];
+      s[3][l] ^= s[1][l];
+      s[1][l] ^= s[2][l];
+      s[0][l] ^= s[3][l];
+      s[2][l] ^= t;
+      s[3][l] = Xoshiro::rotl(s[3][l], 45);
+    }
+  }
+};
+
 // Marsaglia & Tsang's 128-layer ziggurat, integer test on the fast path (about 98.8 % of
 // draws: one 64-bit draw, a table load, a compare and a multiply). Layer index from the low
 // 7 bits, the signed 32-bit abscissa from the high 32 bits, so the two are independent.
@@ -134,19 +157,18 @@ struct Ziggurat {
       bits = g.next();
     }
   }
-  // n normals: the random bits first (a tight loop with the generator state in registers),
-  // then the ziggurat over them (the out buffer holds the bits in between).
-  void fill(Xoshiro& g, double* out, long n) const {
-    Xoshiro local = g;
-    for (long i = 0; i < n; ++i) {
-      const std::uint64_t b = local.next();
-      std::memcpy(out + i, &b, sizeof b);
+  // n normals: the random bits first (four lanes at a time), then the ziggurat over them
+  // (the out buffer holds the bits in between); rejections draw from g.
+  void fill(Xoshiro4& lanes, Xoshiro& g, double* out, long n) const {
+    for (long i = 0; i < n; i += 4) {
+      std::uint64_t w[4];
+      lanes.next4(w);
+      std::memcpy(out + i, w, sizeof(double) * std::min<long>(4, n - i));
     }
-    g = local;
-    for (long i = 0; i < n; ++i) {
+    for (long j = 0; j < n; ++j) {
       std::uint64_t b;
-      std::memcpy(&b, out + i, sizeof b);
-      out[i] = from_bits(b, g);
+      std::memcpy(&b, out + j, sizeof b);
+      out[j] = from_bits(b, g);
     }
   }
 };
@@ -329,6 +351,7 @@ inline void lyapunov_step(const double* Phi, const double* Qd, double* P) {
 
 double compute_floor_run(long N, long steps, long spikes, const std::vector<double>& G, std::uint64_t seed) {
   Xoshiro rng(seed);
+  Xoshiro4 lanes(rng);
   Ziggurat zig;
   SmallDense d(rng);
   std::vector<double> m(N, -1.0), b(N), noise(N);
@@ -363,7 +386,7 @@ double compute_floor_run(long N, long steps, long spikes, const std::vector<doub
     matvec<6, 3>(d.Kxi, d.z, cz, false);
     for (int c = 0; c < kM; ++c) d.g[c] = psi * d.g[c] + (c < 6 ? phi * cz[c] : 0.0);
     // voltage noise, drive pass, spike passes (the measured count, spread evenly)
-    zig.fill(rng, noise.data(), N);
+    zig.fill(lanes, rng, noise.data(), N);
     long arg = drive_pass(G.data(), N, d.g, a, b.data(), sigma, noise.data(), m.data(), best);
     const long target = (k + 1) * spikes / steps;
     for (; fired < target; ++fired) {
@@ -502,13 +525,16 @@ int run_check() {
   // normals: mean, variance, tail mass beyond 3 sigma (0.27 %)
   Ziggurat z;
   Xoshiro r2(11);
-  const long n = 2000000;
-  double s1 = 0.0, s2 = 0.0, s4 = 0.0;
+  Xoshiro4 lanes(r2);
+  const long n = 2000000, chunk = 350;  // the compute floor's call size
+  double s1 = 0.0, s2 = 0.0, s4 = 0.0, buf[chunk];
   long tail = 0;
-  for (long i = 0; i < n; ++i) {
-    const double v = z(r2);
-    s1 += v, s2 += v * v, s4 += v * v * v * v;
-    tail += std::abs(v) > 3.0;
+  for (long i = 0; i < n; i += chunk) {
+    z.fill(lanes, r2, buf, chunk);
+    for (double v : buf) {
+      s1 += v, s2 += v * v, s4 += v * v * v * v;
+      tail += std::abs(v) > 3.0;
+    }
   }
   const double mean = s1 / n, var = s2 / n - mean * mean, kurt = s4 / n;
   std::printf("{\"mode\": \"check\", \"max_abs_error\": %.3g, \"argmax_failures\": %d, \"normal_mean\": %.5g, "

@@ -64,8 +64,7 @@ void SpikeCodingNetwork::step_paper_code(const Drive& d) {
       paper_gts_.noalias() = G_.transpose() * paper_gs_;
     }
   }
-  if (noisy)
-    for (int stage = 0; stage < 4; ++stage) rng_.fill_normal(xi + stage * N, N);
+  if (noisy) rng_.fill_normal(xi, 4 * N);  // stage k's N normals at xi + k N
   // The RK4 stages at the network's instruction-set level (network_kernels.hpp).
   kernels::PaperVoltagePass pass;
   pass.V = V_.data();

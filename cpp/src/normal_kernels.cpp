@@ -46,6 +46,36 @@ void candidates_scalar(const std::uint64_t* bits, long n, double* cand, std::uin
   }
 }
 
+namespace {
+std::uint64_t rotl64(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+}  // namespace
+
+void lane_normals_scalar(std::uint64_t* lanes, long n, double* out, std::uint64_t* words, std::uint64_t* accept) {
+  const ZigguratTables& z = ziggurat();
+  std::uint64_t* s0 = lanes;
+  std::uint64_t* s1 = lanes + 4;
+  std::uint64_t* s2 = lanes + 8;
+  std::uint64_t* s3 = lanes + 12;
+  std::memset(accept, 0, sizeof(std::uint64_t) * ((n + 63) / 64));
+  for (long j = 0; j < n; j += 4)
+    for (int l = 0; l < 4; ++l) {  // one xoshiro256** step of lane l
+      const std::uint64_t w = rotl64(s1[l] * 5, 7) * 9;
+      const std::uint64_t t = s1[l] << 17;
+      s2[l] ^= s0[l];
+      s3[l] ^= s1[l];
+      s1[l] ^= s2[l];
+      s0[l] ^= s3[l];
+      s2[l] ^= t;
+      s3[l] = rotl64(s3[l], 45);
+      if (j + l >= n) continue;  // the call's last group: the word is dropped
+      const int layer = static_cast<int>(w & 0x7F);
+      const double u = lane_u(w);
+      words[j + l] = w;
+      out[j + l] = u * z.x[layer];
+      accept[(j + l) >> 6] |= static_cast<std::uint64_t>(std::abs(u) < z.ratio[layer]) << ((j + l) & 63);
+    }
+}
+
 #if SNNCTRL_HAVE_AVX2_KERNEL
 // AVX2 without FMA on purpose: the same roundings as the scalar kernel. The layer's
 // (x, ratio) pairs are read with 16-byte loads, not gathers (slow on many CPUs).
@@ -80,6 +110,59 @@ __attribute__((target("avx2"))) void candidates_avx2(const std::uint64_t* bits, 
     std::uint64_t tail[1];
     candidates_scalar(bits + j, n - j, cand + j, tail);
     accept[j >> 6] |= tail[0] << (j & 63);  // j is a multiple of 4, the tail has < 4 draws
+  }
+}
+
+namespace {
+__attribute__((target("avx2"))) inline __m256i rotl_avx2(__m256i x, int k) {
+  return _mm256_or_si256(_mm256_slli_epi64(x, k), _mm256_srli_epi64(x, 64 - k));
+}
+}  // namespace
+
+// The four lanes in four registers (one per state word); x 5 and x 9 as shift-and-add
+// (AVX2 has no 64-bit multiply), table pairs by 16-byte loads as in candidates_avx2.
+__attribute__((target("avx2"))) void lane_normals_avx2(std::uint64_t* lanes, long n, double* out,
+                                                        std::uint64_t* words, std::uint64_t* accept) {
+  const ZigguratTables& z = ziggurat();
+  std::memset(accept, 0, sizeof(std::uint64_t) * ((n + 63) / 64));
+  __m256i s0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(lanes));
+  __m256i s1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(lanes + 4));
+  __m256i s2 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(lanes + 8));
+  __m256i s3 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(lanes + 12));
+  const __m256i one_exponent = _mm256_set1_epi64x(0x3FF0000000000000LL);
+  const __m256d three_halves = _mm256_set1_pd(1.5), two = _mm256_set1_pd(2.0), half_ulp = _mm256_set1_pd(0x1.0p-52),
+                abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7FFFFFFFFFFFFFFFLL));
+  long j = 0;
+  for (; j + 4 <= n; j += 4) {
+    __m256i w = _mm256_add_epi64(s1, _mm256_slli_epi64(s1, 2));
+    w = rotl_avx2(w, 7);
+    w = _mm256_add_epi64(w, _mm256_slli_epi64(w, 3));
+    const __m256i t = _mm256_slli_epi64(s1, 17);
+    s2 = _mm256_xor_si256(s2, s0);
+    s3 = _mm256_xor_si256(s3, s1);
+    s1 = _mm256_xor_si256(s1, s2);
+    s0 = _mm256_xor_si256(s0, s3);
+    s2 = _mm256_xor_si256(s2, t);
+    s3 = rotl_avx2(s3, 45);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(words + j), w);
+    const __m256d d = _mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64(w, 12), one_exponent));
+    const __m256d u = _mm256_add_pd(_mm256_mul_pd(_mm256_sub_pd(d, three_halves), two), half_ulp);
+    const __m128d p0 = _mm_load_pd(z.x_ratio[words[j] & 0x7F]), p1 = _mm_load_pd(z.x_ratio[words[j + 1] & 0x7F]);
+    const __m128d p2 = _mm_load_pd(z.x_ratio[words[j + 2] & 0x7F]), p3 = _mm_load_pd(z.x_ratio[words[j + 3] & 0x7F]);
+    const __m256d a = _mm256_insertf128_pd(_mm256_castpd128_pd256(p0), p2, 1);  // x0 r0 | x2 r2
+    const __m256d b = _mm256_insertf128_pd(_mm256_castpd128_pd256(p1), p3, 1);  // x1 r1 | x3 r3
+    _mm256_storeu_pd(out + j, _mm256_mul_pd(u, _mm256_unpacklo_pd(a, b)));
+    const int m = _mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(u, abs_mask), _mm256_unpackhi_pd(a, b), _CMP_LT_OQ));
+    accept[j >> 6] |= static_cast<std::uint64_t>(m) << (j & 63);
+  }
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(lanes), s0);
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(lanes + 4), s1);
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(lanes + 8), s2);
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(lanes + 12), s3);
+  if (j < n) {  // the last, partial group (j is a multiple of 4)
+    std::uint64_t tail[1];
+    lane_normals_scalar(lanes, n - j, out + j, words + j, tail);
+    accept[j >> 6] |= tail[0] << (j & 63);
   }
 }
 #endif
@@ -120,6 +203,13 @@ std::atomic<SimdLevel>& level_in_use() {
 }  // namespace
 
 CandidateKernel candidate_kernel() { return kernel_of(level_in_use().load(std::memory_order_relaxed)); }
+
+LaneKernel lane_kernel() {
+#if SNNCTRL_HAVE_AVX2_KERNEL
+  if (level_in_use().load(std::memory_order_relaxed) == SimdLevel::Avx2) return lane_normals_avx2;
+#endif
+  return lane_normals_scalar;
+}
 
 }  // namespace snnctrl::detail
 

@@ -4,7 +4,9 @@
 // has to handle the ~1.2 % of draws that take the slow path. Every kernel does the same
 // IEEE operations in the same order (no FMA), so all give bit-identical results.
 #pragma once
+#include <cmath>
 #include <cstdint>
+#include <cstring>
 
 #include "snnctrl/rng.hpp"
 
@@ -29,6 +31,63 @@ struct ZigguratTables {
   ZigguratTables();
 };
 const ZigguratTables& ziggurat();
+
+inline int trailing_zeros(std::uint64_t w) {  // w != 0
+#if defined(__GNUC__) || defined(__clang__)
+  return __builtin_ctzll(w);
+#else
+  int k = 0;
+  while (!(w & 1)) w >>= 1, ++k;
+  return k;
+#endif
+}
+
+// A uniform in (0, 1) from the top 53 bits.
+inline double unit_open(std::uint64_t bits) { return (static_cast<double>(bits >> 11) + 0.5) * 0x1.0p-53; }
+
+// The draw (layer, u) that missed its layer's box: the tail beyond R (Marsaglia's
+// exponential rejection) or the wedge test. Further uniforms come from `draws`; false
+// means rejected (a new attempt follows).
+template <class Draws>
+bool ziggurat_slow_path(int layer, double u, const ZigguratTables& z, Draws& draws, double& out) {
+  if (layer == 0) {
+    double a, b;
+    do {
+      a = std::log(unit_open(draws())) / ZigguratTables::kR;
+      b = std::log(unit_open(draws()));
+    } while (-2.0 * b < a * a);
+    out = u < 0 ? a - ZigguratTables::kR : ZigguratTables::kR - a;
+    return true;
+  }
+  const double x = u * z.x[layer];
+  const double f_here = std::exp(-0.5 * (z.x[layer] * z.x[layer] - x * x));
+  const double f_next = std::exp(-0.5 * (z.x[layer + 1] * z.x[layer + 1] - x * x));
+  if (f_next + unit_open(draws()) * (f_here - f_next) < 1.0) {
+    out = x;
+    return true;
+  }
+  return false;
+}
+
+// The lane generator's u in (-1, 1): the word's top 52 bits as the mantissa of a double
+// d in [1, 2), then 2 (d - 3/2) + 2^-52, every step exact (so FMA contraction cannot
+// change it). Its layer is the word's low 7 bits.
+inline double lane_u(std::uint64_t word) {
+  const std::uint64_t b = (word >> 12) | 0x3FF0000000000000ULL;
+  double d;
+  std::memcpy(&d, &b, sizeof d);
+  return (d - 1.5) * 2.0 + 0x1.0p-52;
+}
+
+// Steps the four lanes of `lanes` (word k of lane l at [4 k + l]) ceil(n / 4) times and
+// for each normal j < n (at most 256) writes the fast-path value u x_layer to out[j],
+// the word to words[j] and bit j of accept[j / 64] when |u| < ratio_layer.
+using LaneKernel = void (*)(std::uint64_t* lanes, long n, double* out, std::uint64_t* words, std::uint64_t* accept);
+void lane_normals_scalar(std::uint64_t* lanes, long n, double* out, std::uint64_t* words, std::uint64_t* accept);
+#if SNNCTRL_HAVE_AVX2_KERNEL
+void lane_normals_avx2(std::uint64_t* lanes, long n, double* out, std::uint64_t* words, std::uint64_t* accept);
+#endif
+LaneKernel lane_kernel();
 
 // For each of the n draws: cand[j] = u x_layer and bit j of accept[j / 64] set when
 // |u| < ratio_layer (the draw's normal is cand[j]); layer = low 7 bits, u in (-1, 1)

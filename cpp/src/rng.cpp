@@ -28,7 +28,6 @@ inline std::uint64_t xoshiro_next(std::array<std::uint64_t, 4>& s) {
   s[3] = rotl(s[3], 45);
   return result;
 }
-double unit_open(std::uint64_t bits) { return (static_cast<double>(bits >> 11) + 0.5) * 0x1.0p-53; }
 }  // namespace
 
 Rng::Rng(std::uint64_t seed, Stream stream) {
@@ -38,7 +37,7 @@ Rng::Rng(std::uint64_t seed, Stream stream) {
 
 std::uint64_t Rng::next_u64() { return xoshiro_next(s_); }
 
-double Rng::uniform() { return unit_open(next_u64()); }
+double Rng::uniform() { return detail::unit_open(next_u64()); }
 
 double Rng::normal() {
   const double u1 = uniform(), u2 = uniform();
@@ -47,33 +46,10 @@ double Rng::normal() {
 
 namespace {
 
+using detail::trailing_zeros;
+using detail::unit_open;
+using detail::ziggurat_slow_path;
 using detail::ZigguratTables;
-
-// The draw that missed the layer's box: the tail beyond R (Marsaglia's exponential
-// rejection) or the wedge test. Further draws come from `draws`; false means rejected
-// (the next draw starts a new attempt).
-template <class Draws>
-bool ziggurat_slow_path(std::uint64_t bits, const ZigguratTables& z, Draws& draws, double& out) {
-  const int layer = static_cast<int>(bits & 0x7F);
-  const double u = 2.0 * unit_open(bits) - 1.0;
-  if (layer == 0) {
-    double a, b;
-    do {
-      a = std::log(unit_open(draws())) / ZigguratTables::kR;
-      b = std::log(unit_open(draws()));
-    } while (-2.0 * b < a * a);
-    out = u < 0 ? a - ZigguratTables::kR : ZigguratTables::kR - a;
-    return true;
-  }
-  const double x = u * z.x[layer];
-  const double f_here = std::exp(-0.5 * (z.x[layer] * z.x[layer] - x * x));
-  const double f_next = std::exp(-0.5 * (z.x[layer + 1] * z.x[layer + 1] - x * x));
-  if (f_next + unit_open(draws()) * (f_here - f_next) < 1.0) {
-    out = x;
-    return true;
-  }
-  return false;
-}
 
 // Draws for the slow path inside fill_normal: the block's unused words first, then the
 // generator itself. `next` ends as the index after the last word taken.
@@ -84,15 +60,6 @@ struct BlockDraws {
   std::uint64_t operator()() { return next < end ? bits[next++] : (++next, rng.next_u64()); }
 };
 
-#if defined(__GNUC__) || defined(__clang__)
-int trailing_zeros(std::uint64_t w) { return __builtin_ctzll(w); }
-#else
-int trailing_zeros(std::uint64_t w) {
-  int k = 0;
-  while (!(w & 1)) w >>= 1, ++k;
-  return k;
-}
-#endif
 
 }  // namespace
 
@@ -105,7 +72,7 @@ double Rng::normal_ziggurat() {
     const double u = 2.0 * unit_open(bits) - 1.0;
     if (std::abs(u) < z.ratio[layer]) return u * z.x[layer];
     double out;
-    if (ziggurat_slow_path(bits, z, draws, out)) return out;
+    if (ziggurat_slow_path(layer, u, z, draws, out)) return out;
   }
 }
 
@@ -135,10 +102,24 @@ void Rng::fill_normal(double* out, long n) {
       if (j >= want || ((accept[j >> 6] >> (j & 63)) & 1)) continue;  // block end, or only a word end
       BlockDraws draws{bits, j + 1, want, *this};
       double v;
-      if (ziggurat_slow_path(bits[j], z, draws, v)) out[produced++] = v;
+      if (ziggurat_slow_path(static_cast<int>(bits[j] & 0x7F), 2.0 * unit_open(bits[j]) - 1.0, z, draws, v))
+        out[produced++] = v;
       j = draws.next;
     }
   }
+}
+
+void Rng::jump() {
+  static constexpr std::uint64_t kJump[4] = {0x180ec6d33cfd0abaULL, 0xd5a61266f0c9392cULL, 0xa9582618e03fc9aaULL,
+                                             0x39abdc4529b1661cULL};
+  std::array<std::uint64_t, 4> acc{};
+  for (std::uint64_t word : kJump)
+    for (int b = 0; b < 64; ++b) {
+      if ((word >> b) & 1)
+        for (int k = 0; k < 4; ++k) acc[k] ^= s_[k];
+      next_u64();
+    }
+  s_ = acc;
 }
 
 Vec Rng::normal_vector(long n) {

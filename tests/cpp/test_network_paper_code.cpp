@@ -49,23 +49,21 @@ void reference_step(const NetSetup& u, const Drive& d, SpikeCodingNetwork::State
     drive -= cfg.dense_reference ? Vec(GtG * s) : Vec(G.transpose() * (G * s));
     drive -= reset_self * s;
   }
-  Rng rng(0, Stream::NetworkNoise);
+  LaneRng rng(0, Stream::NetworkNoise);
   rng.set_state(st.rng);
-  Vec buffer(N);
   const double sigma = cfg.voltage_noise;
-  auto f = [&](const Vec& v) -> Vec {
+  Mat xi(N, 4);  // the step's 4 N normals in one call, column k for stage k
+  if (sigma > 0) rng.fill_normal(xi.data(), 4 * N);
+  auto f = [&](const Vec& v, int stage) -> Vec {
     Vec out = -lam * v + drive;
-    if (sigma > 0) {
-      rng.fill_normal(buffer.data(), N);
-      out += sigma * buffer;
-    }
+    if (sigma > 0) out += sigma * xi.col(stage);
     return out;
   };
   Vec& V = st.V;
-  const Vec k1 = h * f(V);
-  const Vec k2 = h * f(V + 0.5 * k1);
-  const Vec k3 = h * f(V + 0.5 * k2);
-  const Vec k4 = h * f(V + k3);
+  const Vec k1 = h * f(V, 0);
+  const Vec k2 = h * f(V + 0.5 * k1, 1);
+  const Vec k3 = h * f(V + 0.5 * k2, 2);
+  const Vec k4 = h * f(V + k3, 3);
   V += (k1 + 2 * k2 + 2 * k3 + k4) / 6.0;
   st.spikes.clear();
   s.setZero();

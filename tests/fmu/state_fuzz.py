@@ -162,7 +162,7 @@ def layout(blob, fmu, spiking):
         if spiking:
             mat("controller.u"), mat("network.V"), mat("network.r"), mat("network.y")
             sized("network.spikes", 4), sized("network.active", 1)
-            take("network.rng", 32)
+            take("network.rng", 160)
         else:
             take("prediction_rng", 32)
     fields["checksum"] = (len(blob) - 8, 8)

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "snnctrl/network_kernels.hpp"
-#include "snnctrl/rng.hpp"
+#include "snnctrl/lane_rng.hpp"
 #include "snnctrl/state_buffer.hpp"
 #include "snnctrl/scenario.hpp"
 
@@ -66,7 +66,7 @@ class SpikeCodingNetwork {
     Vec V, r, y;
     std::vector<int> spikes;
     std::vector<char> active;
-    std::array<std::uint64_t, 4> rng;
+    LaneRng::State rng;
     // Applies f to every field in a fixed order (one list for save and load).
     template <class F>
     void for_each_field(F&& f) {
@@ -120,7 +120,7 @@ class SpikeCodingNetwork {
   std::vector<char> active_;
   int n_active_;
   int cap_;
-  Rng rng_;
+  LaneRng rng_;
   Vec y_;               // decoded state G r
   Vec w_, buffer_;      // scratch, allocated once
   Mat dense_GtG_;       // dense reference only

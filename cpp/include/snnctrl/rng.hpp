@@ -37,6 +37,9 @@ class Rng {
   Vec normal_vector(long n);
   void fill_normal(double* out, long n);
   Mat normal_matrix(long rows, long cols);
+  // Moves the state 2^128 steps ahead (Blackman and Vigna's jump polynomial): states a
+  // jump apart start non-overlapping stretches of the sequence.
+  void jump();
   std::array<std::uint64_t, 4> state() const { return s_; }
   void set_state(const std::array<std::uint64_t, 4>& s) { s_ = s; }
 

@@ -29,7 +29,8 @@ class ByteWriter {
     bytes_.append(reinterpret_cast<const char*>(m.data()), sizeof(double) * m.size());
   }
   void put(const Vec& v) { put(Mat(v)); }
-  void put(const std::array<std::uint64_t, 4>& a) { raw(a); }
+  template <std::size_t N>
+  void put(const std::array<std::uint64_t, N>& a) { raw(a); }
   void put(const std::vector<int>& v) {
     raw(static_cast<std::int64_t>(v.size()));
     bytes_.append(reinterpret_cast<const char*>(v.data()), sizeof(int) * v.size());
@@ -93,10 +94,15 @@ class ByteReader {
     get_like(t, Mat(like), what);
     v = Eigen::Map<Vec>(t.data(), t.size());
   }
-  // A random stream's state: xoshiro256** has no all-zero state.
-  void get_rng(std::array<std::uint64_t, 4>& a, const char* what) {
+  // A random stream's state: one or more xoshiro256** states of 4 words each, none of
+  // which may be all zero.
+  template <std::size_t N>
+  void get_rng(std::array<std::uint64_t, N>& a, const char* what) {
+    static_assert(N % 4 == 0, "xoshiro256** states are 4 words each");
     raw(a);
-    if ((a[0] | a[1] | a[2] | a[3]) == 0) throw InvalidArgument("state", std::string(what) + ": all-zero generator state");
+    for (std::size_t g = 0; g < N; g += 4)
+      if ((a[g] | a[g + 1] | a[g + 2] | a[g + 3]) == 0)
+        throw InvalidArgument("state", std::string(what) + ": all-zero generator state");
   }
   bool done() const { return p_ == end_; }
 
