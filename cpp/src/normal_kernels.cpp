@@ -132,6 +132,7 @@ __attribute__((target("avx2"))) void lane_normals_avx2(std::uint64_t* lanes, lon
   const __m256i one_exponent = _mm256_set1_epi64x(0x3FF0000000000000LL);
   const __m256d three_halves = _mm256_set1_pd(1.5), two = _mm256_set1_pd(2.0), half_ulp = _mm256_set1_pd(0x1.0p-52),
                 abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7FFFFFFFFFFFFFFFLL));
+  std::uint64_t bits = 0;  // accept bits of the current 64 normals
   long j = 0;
   for (; j + 4 <= n; j += 4) {
     __m256i w = _mm256_add_epi64(s1, _mm256_slli_epi64(s1, 2));
@@ -153,8 +154,13 @@ __attribute__((target("avx2"))) void lane_normals_avx2(std::uint64_t* lanes, lon
     const __m256d b = _mm256_insertf128_pd(_mm256_castpd128_pd256(p1), p3, 1);  // x1 r1 | x3 r3
     _mm256_storeu_pd(out + j, _mm256_mul_pd(u, _mm256_unpacklo_pd(a, b)));
     const int m = _mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(u, abs_mask), _mm256_unpackhi_pd(a, b), _CMP_LT_OQ));
-    accept[j >> 6] |= static_cast<std::uint64_t>(m) << (j & 63);
+    bits |= static_cast<std::uint64_t>(m) << (j & 63);
+    if ((j & 63) == 60) {  // a full accept word: one store per 64 normals, not a read-modify-write per 4
+      accept[j >> 6] = bits;
+      bits = 0;
+    }
   }
+  if (j & 63) accept[j >> 6] = bits;
   _mm256_storeu_si256(reinterpret_cast<__m256i*>(lanes), s0);
   _mm256_storeu_si256(reinterpret_cast<__m256i*>(lanes + 4), s1);
   _mm256_storeu_si256(reinterpret_cast<__m256i*>(lanes + 8), s2);

@@ -12,7 +12,8 @@ constexpr char kStateMagic[8] = {'S', 'N', 'N', 'F', 'M', 'U', 'S', '1'};
 // Format 2: format 1 with a checksum of every byte before it at the end, so that any
 // corruption is refused before a field is read; the fields are then validated one by
 // one against the instance (sizes, ranges, finiteness) for a crafted state.
-constexpr std::int32_t kStateFormat = 2;
+// Format 3: format 2 with the network's four-lane noise generator (20 words, not 4).
+constexpr std::int32_t kStateFormat = 3;
 
 // FNV-1a, 64 bits: any single changed byte changes it (each step is a bijection).
 std::uint64_t checksum(const char* p, std::size_t n) {

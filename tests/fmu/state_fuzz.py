@@ -1,4 +1,4 @@
-"""Corrupted and crafted FMU states (format 2: the bytes, then an FNV-1a checksum of them).
+"""Corrupted and crafted FMU states (format 3: the bytes, then an FNV-1a checksum of them).
 
 ``StateTarget`` holds one initialised FMU instance, a serialised state of it and the
 outputs that follow that state; ``try_state`` feeds it a byte string and classifies the
