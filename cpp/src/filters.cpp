@@ -259,19 +259,13 @@ void Estimator::paper_rk4(const Vec& u, const Vec& innovation) {
   // x + k1 / 2, x + k2 / 2, x + k3; x = x + (((k1 + 2 k2) + 2 k3) + k4) / 6.
   const long n = x_.size();
   rk4_scratch_.resize(static_cast<std::size_t>(8 * n));
-  double *bu = rk4_scratch_.data(), *kv = bu + n, *ax = kv + n, *arg = ax + n;
-  double* k[4] = {arg + n, arg + 2 * n, arg + 3 * n, arg + 4 * n};
-  detail::multiply_columns(B_, u.data(), bu);
+  double *drive = rk4_scratch_.data(), *kv = drive + n;
+  detail::multiply_columns(B_, u.data(), drive);
   detail::multiply_columns(K_, innovation.data(), kv);
-  for (long i = 0; i < n; ++i) bu[i] = bu[i] + kv[i];  // the drive
-  double* x = x_.data();
-  for (int st = 0; st < 4; ++st) {
-    detail::multiply_columns(A_, st == 0 ? x : arg, ax);
-    for (long i = 0; i < n; ++i) k[st][i] = dt_ * (ax[i] + bu[i]);
-    if (st < 3)
-      for (long i = 0; i < n; ++i) arg[i] = st < 2 ? x[i] + 0.5 * k[st][i] : x[i] + k[st][i];
-  }
-  for (long i = 0; i < n; ++i) x[i] = x[i] + (((k[0][i] + 2 * k[1][i]) + 2 * k[2][i]) + k[3][i]) / 6.0;
+  for (long i = 0; i < n; ++i) drive[i] = drive[i] + kv[i];
+  detail::paper_code_rk4(A_, x_.data(), kv + n, [&](int, const double* ax, double* k) {
+    for (long i = 0; i < n; ++i) k[i] = dt_ * (ax[i] + drive[i]);
+  });
 }
 
 void Estimator::step_discrete(const Vec& u, const Vec& z) {

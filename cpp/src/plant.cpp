@@ -69,19 +69,13 @@ void Plant::step_paper_code_rk4(const Vec& u) {
   // The same over scratch arrays: f = (A x + B u) + Lq xi, k = dt f, each element the
   // operations of the Eigen expressions above in their order (tests/cpp/test_plant_rk4.cpp).
   rk4_scratch_.resize(9 * n);
-  double *xi = rk4_scratch_.data(), *w = xi + n, *ax = w + n, *bu = ax + n, *arg = bu + n;
-  double* k[4] = {arg + n, arg + 2 * n, arg + 3 * n, arg + 4 * n};
+  double *xi = rk4_scratch_.data(), *w = xi + n, *bu = w + n;
   detail::multiply_columns(B_, u.data(), bu);  // the same in every stage
-  double* x = x_.data();
-  for (int st = 0; st < 4; ++st) {
-    process_rng_.fill_normal(xi, n);
+  detail::paper_code_rk4(A_, x_.data(), bu + n, [&](int, const double* ax, double* k) {
+    process_rng_.fill_normal(xi, n);  // a fresh draw in every stage, in stage order
     detail::multiply_columns(Lq_, xi, w);
-    detail::multiply_columns(A_, st == 0 ? x : arg, ax);
-    for (long i = 0; i < n; ++i) k[st][i] = dt_ * ((ax[i] + bu[i]) + w[i]);
-    if (st < 3)  // the next stage's argument: x + k1 / 2, x + k2 / 2, x + k3
-      for (long i = 0; i < n; ++i) arg[i] = st < 2 ? x[i] + 0.5 * k[st][i] : x[i] + k[st][i];
-  }
-  for (long i = 0; i < n; ++i) x[i] = x[i] + (((k[0][i] + 2 * k[1][i]) + 2 * k[2][i]) + k[3][i]) / 6.0;
+    for (long i = 0; i < n; ++i) k[i] = dt_ * ((ax[i] + bu[i]) + w[i]);
+  });
 }
 
 Vec Plant::measure() {

@@ -114,4 +114,25 @@ inline void expect_standard_normal(const std::vector<double>& v) {
   EXPECT_NEAR(beyond35 / double(n), p35, 5 * std::sqrt(p35 / n));  // the tail branch
 }
 
+// At every kernel level, n normals of Generator(seed) and its state afterwards equal
+// those at the first level, bit for bit.
+template <class Generator>
+void expect_levels_agree(std::uint64_t seed, long n) {
+  std::vector<double> first;
+  decltype(Generator(seed, Stream::NetworkNoise).state()) first_state{};
+  for (SimdLevel level : available_levels()) {
+    ForcedLevel forced(level);
+    Generator r(seed, Stream::NetworkNoise);
+    std::vector<double> v(n);
+    r.fill_normal(v.data(), n);
+    if (first.empty()) {
+      first = v;
+      first_state = r.state();
+      continue;
+    }
+    EXPECT_EQ(r.state(), first_state);
+    for (long i = 0; i < n; ++i) ASSERT_EQ(v[i], first[i]) << "level " << int(level) << ", i = " << i;
+  }
+}
+
 }  // namespace snnctrl::test

@@ -74,25 +74,7 @@ TEST(LaneRng, FillNormalIsTheDocumentedStreamAtEveryLevel) {
   }
 }
 
-TEST(LaneRng, KernelLevelsAgreeBitForBit) {
-  const auto levels = test::available_levels();
-  const long n = 1000003;
-  std::vector<double> first;
-  LaneRng::State first_state{};
-  for (SimdLevel level : levels) {
-    test::ForcedLevel forced(level);
-    LaneRng r(2024, Stream::NetworkNoise);
-    std::vector<double> v(n);
-    r.fill_normal(v.data(), n);
-    if (first.empty()) {
-      first = v;
-      first_state = r.state();
-      continue;
-    }
-    EXPECT_EQ(r.state(), first_state);
-    for (long i = 0; i < n; ++i) ASSERT_EQ(v[i], first[i]) << "level " << int(level) << ", i = " << i;
-  }
-}
+TEST(LaneRng, KernelLevelsAgreeBitForBit) { test::expect_levels_agree<LaneRng>(2024, 1000003); }
 
 TEST(LaneRng, NormalMomentsTailsAndKolmogorovSmirnov) {
   LaneRng r(123, Stream::NetworkNoise);

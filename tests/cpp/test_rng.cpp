@@ -74,22 +74,7 @@ TEST(Rng, KernelLevelsAgreeBitForBit) {
   const auto levels = test::available_levels();
   ASSERT_FALSE(levels.empty());
   EXPECT_EQ(levels.front(), SimdLevel::Scalar);  // the portable kernel always exists
-  const long n = 1000003;
-  std::vector<double> first;
-  std::array<std::uint64_t, 4> first_state{};
-  for (SimdLevel level : levels) {
-    test::ForcedLevel forced(level);
-    Rng r(2024, Stream::NetworkNoise);
-    std::vector<double> v(n);
-    r.fill_normal(v.data(), n);
-    if (first.empty()) {
-      first = v;
-      first_state = r.state();
-      continue;
-    }
-    EXPECT_EQ(r.state(), first_state);
-    for (long i = 0; i < n; ++i) ASSERT_EQ(v[i], first[i]) << "level " << int(level) << ", i = " << i;
-  }
+  test::expect_levels_agree<Rng>(2024, 1000003);
 }
 
 TEST(Rng, ZigguratKolmogorovSmirnov) {

@@ -10,14 +10,12 @@ to the calling process, which renders them itself and says so once on stderr.
 """
 
 import concurrent.futures as cf
-import multiprocessing
-import os
 import pathlib
 import sys
 
 from .doc import Doc
 from .experiments import REGISTRY
-from .local_pool import _init_worker, _stop_pool
+from .process_pool import spawn_pool, stop_pool
 from .section import Section
 
 #: Rough share of the report time of each experiment (measured 2026-12-17, 20 seeds): the
@@ -94,8 +92,7 @@ def render_sections(out_dir, tasks, workers, progress=None):
 def _render_in_pool(out_dir, tasks, workers, finish):
     pool, interrupted = None, True
     try:
-        pool = cf.ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                                      initializer=_init_worker, initargs=(os.getpid(),))
+        pool = spawn_pool(workers)
         futures = {pool.submit(render_section, out_dir, **tasks[n]): n for n in _order(tasks)}
         for fut in cf.as_completed(futures):
             finish(futures[fut], fut.result())
@@ -105,4 +102,4 @@ def _render_in_pool(out_dir, tasks, workers, finish):
               "rendering the remaining sections in this process", file=sys.stderr)
         interrupted = False
     finally:
-        _stop_pool(pool, kill=interrupted)
+        stop_pool(pool, kill=interrupted)
