@@ -47,15 +47,6 @@ RiccatiFlow::RiccatiFlow(const Mat& A, const Mat& Q, const Mat& S, double h) {
   }
 }
 
-Mat RiccatiFlow::apply(const Mat& P) const {
-  if (linear_) return F22_ * P * F22_.transpose() + F21_;
-  const Mat X = F11_ + F12_ * P;
-  const Mat Y = F21_ + F22_ * P;
-  // P = Y X^-1  <=>  X^T P^T = Y^T
-  Mat Pn = X.transpose().partialPivLu().solve(Y.transpose()).transpose();
-  return 0.5 * (Pn + Pn.transpose());
-}
-
 FilterPropagator exact_filter_propagator(const Mat& A, const Mat& B, const Mat& C, const Mat& K, double h) {
   const long n = A.rows(), m = B.cols(), p = C.rows();
   Mat M = Mat::Zero(n + m + p, n + m + p);
@@ -119,7 +110,41 @@ void riccati_rk4_fixed(const double* a, const double* q, const double* sm, const
   for (int e = 0; e < NN; ++e) out[e] = p0[e] + (((k[0][e] + 2 * k[1][e]) + 2 * k[2][e]) + k[3][e]) / 6.0;
 }
 
+// out = (F P) F^T + D, each element in the order of that Eigen expression (F P into a
+// temporary, then each sum in ascending k, then + D): the MSIF's covariance step.
+template <int N>
+void lyapunov_step_fixed(const double* f, const double* p, const double* d, double* out) {
+  constexpr int NN = N * N;
+  double fp[NN], fpf[NN];
+  multiply<N>(f, p, fp);
+  multiply_transposed<N>(fp, f, fpf);
+  for (int e = 0; e < NN; ++e) out[e] = fpf[e] + d[e];
+}
+
 }  // namespace
+
+Mat detail::lyapunov_step(const Mat& F, const Mat& P, const Mat& D) {
+  Mat out(P.rows(), P.cols());
+  const double *f = F.data(), *p = P.data(), *d = D.data();
+  switch (P.rows()) {  // coefficient-based products up to n = 6, as in riccati_rk4
+    case 1: lyapunov_step_fixed<1>(f, p, d, out.data()); return out;
+    case 2: lyapunov_step_fixed<2>(f, p, d, out.data()); return out;
+    case 3: lyapunov_step_fixed<3>(f, p, d, out.data()); return out;
+    case 4: lyapunov_step_fixed<4>(f, p, d, out.data()); return out;
+    case 5: lyapunov_step_fixed<5>(f, p, d, out.data()); return out;
+    case 6: lyapunov_step_fixed<6>(f, p, d, out.data()); return out;
+    default: return F * P * F.transpose() + D;
+  }
+}
+
+Mat RiccatiFlow::apply(const Mat& P) const {
+  if (linear_) return detail::lyapunov_step(F22_, P, F21_);
+  const Mat X = F11_ + F12_ * P;
+  const Mat Y = F21_ + F22_ * P;
+  // P = Y X^-1  <=>  X^T P^T = Y^T
+  Mat Pn = X.transpose().partialPivLu().solve(Y.transpose()).transpose();
+  return 0.5 * (Pn + Pn.transpose());
+}
 
 Mat riccati_rk4(const Mat& A, const Mat& Q, const Mat& S, const Mat& P, double h) {
   const long n = P.rows();

@@ -54,6 +54,18 @@ TEST(KalmanBucy, ExactFlowMatchesFineRk4) {
   EXPECT_LT((P_ex - P_rk).cwiseAbs().maxCoeff(), 1e-10);
 }
 
+TEST(RiccatiFlow, LyapunovStepIsTheEigenExpressionBitForBit) {
+  // The written-out kernels (n <= 6) and the fallback (n >= 7) against F P F^T + D.
+  Rng rng(3, Stream::PlantNoise);
+  for (int n = 1; n <= 8; ++n)
+    for (int trial = 0; trial < 20; ++trial) {
+      const Mat F = rng.normal_matrix(n, n), P = rng.normal_matrix(n, n), D = rng.normal_matrix(n, n);
+      const Mat want = F * P * F.transpose() + D, got = detail::lyapunov_step(F, P, D);
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) ASSERT_EQ(got(i, j), want(i, j)) << "n = " << n << " (" << i << ", " << j << ")";
+    }
+}
+
 TEST(DiscreteKalman, ConvergesToScalarDare) {
   // x+ = a x + w (var qd), z = x + v (var r); DARE for the prior p: p = a^2 p r/(p+r) + qd
   Scenario s = scalar_scenario(-0.2, 0.5, 0.4, 0.1);

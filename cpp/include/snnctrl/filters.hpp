@@ -20,6 +20,12 @@ Mat msif_gain(const Mat& C, const Mat& P, const Mat& R, double delta, bool first
 // SIF gain C^+ diag(sat(|innovation| / delta)).
 Mat sif_gain(const Mat& C, const Vec& innovation, double delta);
 
+namespace detail {
+// F P F^T + D, bit for bit that Eigen expression (Eigen's coefficient-based products up
+// to n = 6 written out over arrays on the stack, the expression itself above).
+Mat lyapunov_step(const Mat& F, const Mat& P, const Mat& D);
+}  // namespace detail
+
 // Exact flow of P' = A P + P A^T + Q - P S P over h (Hamiltonian exponential,
 // P(h) = Y X^-1). With S = 0 (a fixed-gain covariance) this is the linear map
 // P(h) = Phi P Phi^T + Qd, applied without any solve.
