@@ -137,6 +137,27 @@ Mat detail::lyapunov_step(const Mat& F, const Mat& P, const Mat& D) {
   }
 }
 
+Vec detail::innovation_variance_diagonal(const Mat& C, const Mat& P, const Mat& R) {
+  const long p = C.rows(), n = C.cols();
+  if (p + n + n >= 20 || n == 0) return (C * P * C.transpose() + R).diagonal();  // Eigen's blocked product
+  // C P into a temporary, each sum from the first product in ascending k (Eigen's
+  // coefficient-based product); then d_i = sum_k (C P)_ik C_ik the same way, + R_ii.
+  double cp[20 * 20];
+  for (long j = 0; j < n; ++j)
+    for (long i = 0; i < p; ++i) {
+      double sum = C(i, 0) * P(0, j);
+      for (long k = 1; k < n; ++k) sum = sum + C(i, k) * P(k, j);
+      cp[i + j * p] = sum;
+    }
+  Vec d(p);
+  for (long i = 0; i < p; ++i) {
+    double sum = cp[i] * C(i, 0);
+    for (long k = 1; k < n; ++k) sum = sum + cp[i + k * p] * C(i, k);
+    d(i) = sum + R(i, i);
+  }
+  return d;
+}
+
 Mat RiccatiFlow::apply(const Mat& P) const {
   if (linear_) return detail::lyapunov_step(F22_, P, F21_);
   const Mat X = F11_ + F12_ * P;
@@ -205,7 +226,7 @@ Mat Estimator::gain(const Vec& innovation) const {
     case FilterKind::Kalman:
       return P_ * C_.transpose() * Rc_inv_;
     case FilterKind::MSIF:
-      return sliding_gain(Cpinv_, (C_ * P_ * C_.transpose() + R_).diagonal() / cfg_.delta,
+      return sliding_gain(Cpinv_, detail::innovation_variance_diagonal(C_, P_, R_) / cfg_.delta,
                           cfg_.sat_first_channel_only);
     case FilterKind::SIF:
       return sliding_gain(Cpinv_, innovation.cwiseAbs() / cfg_.delta);

@@ -66,6 +66,17 @@ TEST(RiccatiFlow, LyapunovStepIsTheEigenExpressionBitForBit) {
     }
 }
 
+TEST(Msif, InnovationVarianceDiagonalIsTheEigenExpressionBitForBit) {
+  Rng rng(4, Stream::PlantNoise);
+  for (int p = 1; p <= 4; ++p)
+    for (int n = 1; n <= 9; ++n)
+      for (int trial = 0; trial < 10; ++trial) {
+        const Mat C = rng.normal_matrix(p, n), P = rng.normal_matrix(n, n), R = rng.normal_matrix(p, p);
+        const Vec want = (C * P * C.transpose() + R).diagonal(), got = detail::innovation_variance_diagonal(C, P, R);
+        for (int i = 0; i < p; ++i) ASSERT_EQ(got(i), want(i)) << "p = " << p << ", n = " << n << ", i = " << i;
+      }
+}
+
 TEST(DiscreteKalman, ConvergesToScalarDare) {
   // x+ = a x + w (var qd), z = x + v (var r); DARE for the prior p: p = a^2 p r/(p+r) + qd
   Scenario s = scalar_scenario(-0.2, 0.5, 0.4, 0.1);

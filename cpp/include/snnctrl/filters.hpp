@@ -24,6 +24,9 @@ namespace detail {
 // F P F^T + D, bit for bit that Eigen expression (Eigen's coefficient-based products up
 // to n = 6 written out over arrays on the stack, the expression itself above).
 Mat lyapunov_step(const Mat& F, const Mat& P, const Mat& D);
+// diag(C P C^T + R), bit for bit that Eigen expression (the MSIF's gain ratios), without
+// forming the off-diagonal entries or any temporary on the heap below Eigen's blocked sizes.
+Vec innovation_variance_diagonal(const Mat& C, const Mat& P, const Mat& R);
 }  // namespace detail
 
 // Exact flow of P' = A P + P A^T + Q - P S P over h (Hamiltonian exponential,
