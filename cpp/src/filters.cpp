@@ -317,7 +317,7 @@ void Estimator::paper_rk4(const Vec& u, const Vec& innovation) {
 void Estimator::step_discrete(const Vec& u, const Vec& z) {
   const long n = A_.rows();
   const Vec xp = Ad_ * x_ + Bd_ * u;
-  const Mat Pp = Ad_ * P_ * Ad_.transpose() + Qd_;
+  const Mat Pp = detail::lyapunov_step(Ad_, P_, Qd_);  // Ad P Ad^T + Qd
   const Vec innovation = z - C_ * xp;
   const Mat Szz = C_ * Pp * C_.transpose() + R_;
   switch (kind_) {
@@ -333,7 +333,7 @@ void Estimator::step_discrete(const Vec& u, const Vec& z) {
   }
   x_ = xp + K_ * innovation;
   const Mat IKC = Mat::Identity(n, n) - K_ * C_;
-  P_ = IKC * Pp * IKC.transpose() + K_ * R_ * K_.transpose();  // Joseph form
+  P_ = detail::lyapunov_step(IKC, Pp, K_ * R_ * K_.transpose());  // Joseph form: IKC Pp IKC^T + K R K^T
   P_ = 0.5 * (P_ + P_.transpose());
 }
 

@@ -61,8 +61,15 @@ TEST(RiccatiFlow, LyapunovStepIsTheEigenExpressionBitForBit) {
     for (int trial = 0; trial < 20; ++trial) {
       const Mat F = rng.normal_matrix(n, n), P = rng.normal_matrix(n, n), D = rng.normal_matrix(n, n);
       const Mat want = F * P * F.transpose() + D, got = detail::lyapunov_step(F, P, D);
+      // and the Joseph form's F P F^T + G R G^T, its second product evaluated first
+      const Mat G = rng.normal_matrix(n, 3), R = rng.normal_matrix(3, 3);
+      const Mat want_joseph = F * P * F.transpose() + G * R * G.transpose();
+      const Mat got_joseph = detail::lyapunov_step(F, P, G * R * G.transpose());
       for (int j = 0; j < n; ++j)
-        for (int i = 0; i < n; ++i) ASSERT_EQ(got(i, j), want(i, j)) << "n = " << n << " (" << i << ", " << j << ")";
+        for (int i = 0; i < n; ++i) {
+          ASSERT_EQ(got(i, j), want(i, j)) << "n = " << n << " (" << i << ", " << j << ")";
+          ASSERT_EQ(got_joseph(i, j), want_joseph(i, j)) << "Joseph, n = " << n << " (" << i << ", " << j << ")";
+        }
     }
 }
 
