@@ -61,7 +61,6 @@ void load_estimator(ByteReader& r, Estimator& e) {
   e.set_state(x, P, K);
 }
 
-Mat pinv(const Mat& M) { return M.completeOrthogonalDecomposition().pseudoInverse(); }
 
 // Least-norm r with M r = y for a wide M (m x N, m << N): M^T (M M^T)^-1 y costs O(N m^2)
 // and O(N m) memory, where the pseudo-inverse forms an N x m matrix. Falls back to the

@@ -14,7 +14,6 @@ Vec saturate(const Vec& v, bool first_only) {
 }
 
 namespace {
-Mat pinv(const Mat& M) { return M.completeOrthogonalDecomposition().pseudoInverse(); }
 bool same(const Mat& a, const Mat& b) { return a.rows() == b.rows() && a.cols() == b.cols() && a == b; }
 }  // namespace
 

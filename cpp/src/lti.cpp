@@ -51,6 +51,8 @@ int numerical_rank(const Mat& M) {
 }
 }  // namespace
 
+Mat pinv(const Mat& M) { return M.completeOrthogonalDecomposition().pseudoInverse(); }
+
 int controllability_rank(const Mat& A, const Mat& B) {
   const long n = A.rows();
   Mat ctrb(n, n * B.cols());

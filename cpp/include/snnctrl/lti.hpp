@@ -17,6 +17,9 @@ struct LinearModel {
 // Matrix exponential: scaling and squaring with a [13/13] Pade approximant (Higham 2005).
 Mat expm(const Mat& M);
 
+// Moore-Penrose pseudo-inverse (complete orthogonal decomposition).
+Mat pinv(const Mat& M);
+
 // Rank of the controllability matrix [B, AB, ..., A^{n-1}B] (SVD, relative tolerance).
 int controllability_rank(const Mat& A, const Mat& B);
 bool is_controllable(const Mat& A, const Mat& B);
