@@ -48,7 +48,7 @@ void Plant::step(const Vec& u) {
     x_ = orbit_->x_lvlh() + Lq_ * process_rng_.normal_vector(n);
     orbit_->set_x_lvlh(x_);
   } else if (process_ == ProcessNoiseModel::ZohSpectralDensity) {
-    x_ = Ad_ * x_ + Bd_ * u + Lq_ * process_rng_.normal_vector(n);
+    step_zoh(u);
   } else {
     step_paper_code_rk4(u);
   }
@@ -78,9 +78,39 @@ void Plant::step_paper_code_rk4(const Vec& u) {
   });
 }
 
+void Plant::step_zoh(const Vec& u) {
+  const long n = x_.size();
+  if (n < 2 || n >= 128 || u.size() >= 128) {  // dot products for one state, column blocks from 128 on
+    x_ = Ad_ * x_ + Bd_ * u + Lq_ * process_rng_.normal_vector(n);
+    return;
+  }
+  // The same over scratch arrays: Eigen evaluates the sum of products as
+  // ((Ad x) + (Bd u)) + (Lq xi), each product in its column order (tests/cpp/test_plant_steps.cpp).
+  rk4_scratch_.resize(4 * n);
+  double *xi = rk4_scratch_.data(), *ax = xi + n, *bu = ax + n, *w = bu + n;
+  process_rng_.fill_normal(xi, n);
+  detail::multiply_columns(Ad_, x_.data(), ax);
+  detail::multiply_columns(Bd_, u.data(), bu);
+  detail::multiply_columns(Lq_, xi, w);
+  for (long i = 0; i < n; ++i) x_[i] = (ax[i] + bu[i]) + w[i];
+}
+
 Vec Plant::measure() {
   const double f = k_ < static_cast<long>(outlier_factor_by_step_.size()) ? outlier_factor_by_step_[k_] : 1.0;
-  return C_ * x_ + f * (Lr_ * sensor_rng_.normal_vector(C_.rows()));
+  const long p = C_.rows(), n = x_.size();
+  // One output: Eigen takes dot products (f on Lr's entries, sums in its own order); from
+  // 128 columns on it sums in column blocks. There, keep its expression.
+  if (p < 2 || p >= 128 || n >= 128) return C_ * x_ + f * (Lr_ * sensor_rng_.normal_vector(p));
+  // (C x) + ((Lr xi) f): Eigen's matrix-vector product takes f as its alpha, applied to
+  // each finished sum, and adds that to the first product (tests/cpp/test_plant_steps.cpp).
+  measure_scratch_.resize(3 * p);
+  double *xi = measure_scratch_.data(), *cx = xi + p, *w = cx + p;
+  sensor_rng_.fill_normal(xi, p);
+  detail::multiply_columns(C_, x_.data(), cx);
+  detail::multiply_columns(Lr_, xi, w);
+  Vec z(p);
+  for (long i = 0; i < p; ++i) z[i] = cx[i] + w[i] * f;
+  return z;
 }
 
 Plant::State Plant::save() const {

@@ -38,6 +38,7 @@ class Plant {
  private:
   Vec dynamics(const Vec& x, const Vec& u, const Vec& w) const;
   void step_paper_code_rk4(const Vec& u);
+  void step_zoh(const Vec& u);  // Ad x + Bd u + Lq xi over scratch arrays
   const Mat A_, B_, C_;
   const double dt_;
   const ProcessNoiseModel process_;
@@ -48,7 +49,8 @@ class Plant {
   Vec x_;
   long k_ = 0;
   Rng process_rng_, sensor_rng_;
-  Vec rk4_scratch_;  // step_paper_code_rk4's stage vectors
+  Vec rk4_scratch_;      // step_paper_code_rk4's stage vectors, step_zoh's products
+  Vec measure_scratch_;  // measure()'s noise and products
 };
 
 
