@@ -8,6 +8,11 @@
 namespace snnctrl {
 namespace detail {
 
+// Whether Eigen evaluates M v in multiply_columns' order: at least 2 rows (a one-row M is
+// a dot product, summed in Eigen's own order, with any scalar folded into M) and fewer
+// than 128 columns (from there on column blocks). Callers keep Eigen's expression otherwise.
+inline bool column_order_product(const Mat& M) { return M.rows() >= 2 && M.cols() < 128; }
+
 inline void multiply_columns(const Mat& M, const double* v, double* __restrict out) {
   const long rows = M.rows(), cols = M.cols();
   for (long i = 0; i < rows; ++i) out[i] = 0.0;

@@ -1,6 +1,7 @@
 #include "snnctrl/filters.hpp"
 
 #include <cmath>
+#include <type_traits>
 
 #include "column_product.hpp"
 
@@ -109,6 +110,22 @@ void riccati_rk4_fixed(const double* a, const double* q, const double* sm, const
   for (int e = 0; e < NN; ++e) out[e] = p0[e] + (((k[0][e] + 2 * k[1][e]) + 2 * k[2][e]) + k[3][e]) / 6.0;
 }
 
+// Calls fn(std::integral_constant<int, N>{}) for n = N in 1..6 and returns true, else
+// false: the sizes Eigen multiplies coefficient by coefficient (EIGEN_GEMM_TO_COEFFBASED_
+// THRESHOLD: rows + cols + depth < 20), which the fixed-size kernels here write out.
+template <class Fn>
+bool with_small_size(long n, Fn&& fn) {
+  switch (n) {
+    case 1: fn(std::integral_constant<int, 1>{}); return true;
+    case 2: fn(std::integral_constant<int, 2>{}); return true;
+    case 3: fn(std::integral_constant<int, 3>{}); return true;
+    case 4: fn(std::integral_constant<int, 4>{}); return true;
+    case 5: fn(std::integral_constant<int, 5>{}); return true;
+    case 6: fn(std::integral_constant<int, 6>{}); return true;
+    default: return false;
+  }
+}
+
 // out = (F P) F^T + D, each element in the order of that Eigen expression (F P into a
 // temporary, then each sum in ascending k, then + D): the MSIF's covariance step.
 template <int N>
@@ -125,15 +142,9 @@ void lyapunov_step_fixed(const double* f, const double* p, const double* d, doub
 Mat detail::lyapunov_step(const Mat& F, const Mat& P, const Mat& D) {
   Mat out(P.rows(), P.cols());
   const double *f = F.data(), *p = P.data(), *d = D.data();
-  switch (P.rows()) {  // coefficient-based products up to n = 6, as in riccati_rk4
-    case 1: lyapunov_step_fixed<1>(f, p, d, out.data()); return out;
-    case 2: lyapunov_step_fixed<2>(f, p, d, out.data()); return out;
-    case 3: lyapunov_step_fixed<3>(f, p, d, out.data()); return out;
-    case 4: lyapunov_step_fixed<4>(f, p, d, out.data()); return out;
-    case 5: lyapunov_step_fixed<5>(f, p, d, out.data()); return out;
-    case 6: lyapunov_step_fixed<6>(f, p, d, out.data()); return out;
-    default: return F * P * F.transpose() + D;
-  }
+  if (with_small_size(P.rows(), [&](auto size) { lyapunov_step_fixed<decltype(size)::value>(f, p, d, out.data()); }))
+    return out;
+  return F * P * F.transpose() + D;
 }
 
 Vec detail::innovation_variance_diagonal(const Mat& C, const Mat& P, const Mat& R) {
@@ -170,17 +181,8 @@ Mat riccati_rk4(const Mat& A, const Mat& Q, const Mat& S, const Mat& P, double h
   const long n = P.rows();
   Mat out(n, n);
   const double *a = A.data(), *q = Q.data(), *s = S.data(), *p = P.data();
-  switch (n) {
-    // Up to n = 6 Eigen multiplies these coefficient by coefficient
-    // (EIGEN_GEMM_TO_COEFFBASED_THRESHOLD: rows + cols + depth < 20).
-    case 1: riccati_rk4_fixed<1>(a, q, s, p, h, out.data()); return out;
-    case 2: riccati_rk4_fixed<2>(a, q, s, p, h, out.data()); return out;
-    case 3: riccati_rk4_fixed<3>(a, q, s, p, h, out.data()); return out;
-    case 4: riccati_rk4_fixed<4>(a, q, s, p, h, out.data()); return out;
-    case 5: riccati_rk4_fixed<5>(a, q, s, p, h, out.data()); return out;
-    case 6: riccati_rk4_fixed<6>(a, q, s, p, h, out.data()); return out;
-    default: break;
-  }
+  if (with_small_size(n, [&](auto size) { riccati_rk4_fixed<decltype(size)::value>(a, q, s, p, h, out.data()); }))
+    return out;
   // From n = 7 on Eigen's blocked product: keep its expression, and so its numbers.
   auto f = [&](const Mat& x) -> Mat { return A * x + x * A.transpose() + Q - x * S * x; };
   const Mat k1 = h * f(P);
@@ -274,8 +276,7 @@ void Estimator::step(const Vec& u, const Vec& z, Rng* prediction_noise) {
 void Estimator::step_continuous(const Vec& u, const Vec& innovation, const Vec& z) {
   if (cfg_.integrator == FilterIntegrator::PaperCodeRk4) {
     // Published code: xhat' = A xhat + B u + K * innovation, innovation frozen.
-    const long n = x_.size();
-    if (n >= 2 && n < 128 && B_.cols() < 128 && K_.cols() < 128) {
+    if (detail::column_order_product(A_) && detail::column_order_product(B_) && detail::column_order_product(K_)) {
       paper_rk4(u, innovation);
       return;
     }

@@ -77,6 +77,20 @@ void lane_normals_scalar(std::uint64_t* lanes, long n, double* out, std::uint64_
 }
 
 #if SNNCTRL_HAVE_AVX2_KERNEL
+namespace {
+// The layers' (x, ratio) pairs of the four words at w, by 16-byte loads (gathers were
+// slower), as two registers: x_layer and ratio_layer of each word, in word order.
+__attribute__((target("avx2"))) inline void layer_pairs(const ZigguratTables& z, const std::uint64_t* w, __m256d& x,
+                                                        __m256d& ratio) {
+  const __m128d p0 = _mm_load_pd(z.x_ratio[w[0] & 0x7F]), p1 = _mm_load_pd(z.x_ratio[w[1] & 0x7F]);
+  const __m128d p2 = _mm_load_pd(z.x_ratio[w[2] & 0x7F]), p3 = _mm_load_pd(z.x_ratio[w[3] & 0x7F]);
+  const __m256d a = _mm256_insertf128_pd(_mm256_castpd128_pd256(p0), p2, 1);  // x0 r0 | x2 r2
+  const __m256d b = _mm256_insertf128_pd(_mm256_castpd128_pd256(p1), p3, 1);  // x1 r1 | x3 r3
+  x = _mm256_unpacklo_pd(a, b);
+  ratio = _mm256_unpackhi_pd(a, b);
+}
+}  // namespace
+
 // AVX2 without FMA on purpose: the same roundings as the scalar kernel. The layer's
 // (x, ratio) pairs are read with 16-byte loads, not gathers (slow on many CPUs).
 __attribute__((target("avx2"))) void candidates_avx2(const std::uint64_t* bits, long n, double* cand,
@@ -97,11 +111,8 @@ __attribute__((target("avx2"))) void candidates_avx2(const std::uint64_t* bits, 
     const __m256d lo = _mm256_sub_pd(_mm256_castsi256_pd(_mm256_or_si256(_mm256_and_si256(v, low26), magic)), two52);
     const __m256d vd = _mm256_add_pd(_mm256_mul_pd(hi, two26), lo);
     const __m256d u = _mm256_sub_pd(_mm256_mul_pd(_mm256_add_pd(vd, half), scale), one);
-    const __m128d p0 = _mm_load_pd(z.x_ratio[bits[j] & 0x7F]), p1 = _mm_load_pd(z.x_ratio[bits[j + 1] & 0x7F]);
-    const __m128d p2 = _mm_load_pd(z.x_ratio[bits[j + 2] & 0x7F]), p3 = _mm_load_pd(z.x_ratio[bits[j + 3] & 0x7F]);
-    const __m256d a = _mm256_insertf128_pd(_mm256_castpd128_pd256(p0), p2, 1);  // x0 r0 | x2 r2
-    const __m256d b = _mm256_insertf128_pd(_mm256_castpd128_pd256(p1), p3, 1);  // x1 r1 | x3 r3
-    const __m256d xl = _mm256_unpacklo_pd(a, b), rl = _mm256_unpackhi_pd(a, b);
+    __m256d xl, rl;
+    layer_pairs(z, bits + j, xl, rl);
     _mm256_storeu_pd(cand + j, _mm256_mul_pd(u, xl));
     const int m = _mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(u, abs_mask), rl, _CMP_LT_OQ));
     accept[j >> 6] |= static_cast<std::uint64_t>(m) << (j & 63);
@@ -120,7 +131,7 @@ __attribute__((target("avx2"))) inline __m256i rotl_avx2(__m256i x, int k) {
 }  // namespace
 
 // The four lanes in four registers (one per state word); x 5 and x 9 as shift-and-add
-// (AVX2 has no 64-bit multiply), table pairs by 16-byte loads as in candidates_avx2.
+// (AVX2 has no 64-bit multiply), table pairs by layer_pairs as in candidates_avx2.
 __attribute__((target("avx2"))) void lane_normals_avx2(std::uint64_t* lanes, long n, double* out,
                                                         std::uint64_t* words, std::uint64_t* accept) {
   const ZigguratTables& z = ziggurat();
@@ -148,12 +159,10 @@ __attribute__((target("avx2"))) void lane_normals_avx2(std::uint64_t* lanes, lon
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(words + j), w);
     const __m256d d = _mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64(w, 12), one_exponent));
     const __m256d u = _mm256_add_pd(_mm256_mul_pd(_mm256_sub_pd(d, three_halves), two), half_ulp);
-    const __m128d p0 = _mm_load_pd(z.x_ratio[words[j] & 0x7F]), p1 = _mm_load_pd(z.x_ratio[words[j + 1] & 0x7F]);
-    const __m128d p2 = _mm_load_pd(z.x_ratio[words[j + 2] & 0x7F]), p3 = _mm_load_pd(z.x_ratio[words[j + 3] & 0x7F]);
-    const __m256d a = _mm256_insertf128_pd(_mm256_castpd128_pd256(p0), p2, 1);  // x0 r0 | x2 r2
-    const __m256d b = _mm256_insertf128_pd(_mm256_castpd128_pd256(p1), p3, 1);  // x1 r1 | x3 r3
-    _mm256_storeu_pd(out + j, _mm256_mul_pd(u, _mm256_unpacklo_pd(a, b)));
-    const int m = _mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(u, abs_mask), _mm256_unpackhi_pd(a, b), _CMP_LT_OQ));
+    __m256d xl, rl;
+    layer_pairs(z, words + j, xl, rl);
+    _mm256_storeu_pd(out + j, _mm256_mul_pd(u, xl));
+    const int m = _mm256_movemask_pd(_mm256_cmp_pd(_mm256_and_pd(u, abs_mask), rl, _CMP_LT_OQ));
     bits |= static_cast<std::uint64_t>(m) << (j & 63);
     if ((j & 63) == 60) {  // a full accept word: one store per 64 normals, not a read-modify-write per 4
       accept[j >> 6] = bits;

@@ -58,7 +58,8 @@ void Plant::step(const Vec& u) {
 void Plant::step_paper_code_rk4(const Vec& u) {
   // Published code: RK4 of A x + B u + sqrt(Q) randn, a fresh draw in every stage.
   const long n = x_.size();
-  if (n >= 128 || u.size() >= 128) {  // Eigen sums in column blocks from here on: keep its expression
+  if (!detail::column_order_product(A_) || !detail::column_order_product(B_) ||
+      !detail::column_order_product(Lq_)) {  // Eigen's own order there: keep its expression
     const Vec k1 = dt_ * dynamics(x_, u, Lq_ * process_rng_.normal_vector(n));
     const Vec k2 = dt_ * dynamics(x_ + 0.5 * k1, u, Lq_ * process_rng_.normal_vector(n));
     const Vec k3 = dt_ * dynamics(x_ + 0.5 * k2, u, Lq_ * process_rng_.normal_vector(n));
@@ -80,7 +81,8 @@ void Plant::step_paper_code_rk4(const Vec& u) {
 
 void Plant::step_zoh(const Vec& u) {
   const long n = x_.size();
-  if (n < 2 || n >= 128 || u.size() >= 128) {  // dot products for one state, column blocks from 128 on
+  if (!detail::column_order_product(Ad_) || !detail::column_order_product(Bd_) ||
+      !detail::column_order_product(Lq_)) {  // Eigen's own order there: keep its expression
     x_ = Ad_ * x_ + Bd_ * u + Lq_ * process_rng_.normal_vector(n);
     return;
   }
@@ -97,10 +99,11 @@ void Plant::step_zoh(const Vec& u) {
 
 Vec Plant::measure() {
   const double f = k_ < static_cast<long>(outlier_factor_by_step_.size()) ? outlier_factor_by_step_[k_] : 1.0;
-  const long p = C_.rows(), n = x_.size();
+  const long p = C_.rows();
   // One output: Eigen takes dot products (f on Lr's entries, sums in its own order); from
   // 128 columns on it sums in column blocks. There, keep its expression.
-  if (p < 2 || p >= 128 || n >= 128) return C_ * x_ + f * (Lr_ * sensor_rng_.normal_vector(p));
+  if (!detail::column_order_product(C_) || !detail::column_order_product(Lr_))
+    return C_ * x_ + f * (Lr_ * sensor_rng_.normal_vector(p));
   // (C x) + ((Lr xi) f): Eigen's matrix-vector product takes f as its alpha, applied to
   // each finished sum, and adds that to the first product (tests/cpp/test_plant_steps.cpp).
   measure_scratch_.resize(3 * p);
