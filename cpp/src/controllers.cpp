@@ -142,9 +142,9 @@ class SpikingController final : public Controller {
     const Vec x_ref_dot = advance_reference(x_ref);
     apply_silencing(k_next);
     const Vec xhat = estimate();
-    const Mat K = gain_source_.gain(z - model_hat_.C * xhat);
-    network_.step(drive(K, z, u, x_ref_dot), k_next);
-    gain_source_.advance_covariance(K);
+    gain_source_.gain_into(z - model_hat_.C * xhat, K_);
+    network_.step(drive(K_, z, u, x_ref_dot), k_next);
+    gain_source_.advance_covariance(K_);
     if (!full_) u_ext_ = -Kc_ * (estimate() - x_ref_);
   }
 
@@ -273,6 +273,7 @@ class SpikingController final : public Controller {
   NetworkConfig cfg_;
   long n_ = 0;
   Vec scale_, inv_scale_;  // 1 / scale, kept: drive() needs it every step
+  Mat K_;                  // the step's filter gain (kept: no allocation a step)
   Mat A_, B_, C_, Kc_S_, D_;
   Estimator gain_source_;  // the filter's covariance and gain (data independent: MSIF, Kalman)
   SpikeCodingNetwork network_;

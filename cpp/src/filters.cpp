@@ -18,8 +18,21 @@ namespace {
 bool same(const Mat& a, const Mat& b) { return a.rows() == b.rows() && a.cols() == b.cols() && a == b; }
 }  // namespace
 
+void sliding_gain_into(const Mat& Cpinv, const Vec& ratio, bool first_only, Mat& K) {
+  // Cpinv * saturate(ratio).asDiagonal() coefficient by coefficient (one product each, as
+  // Eigen's diagonal product), without the temporaries.
+  K.resize(Cpinv.rows(), Cpinv.cols());
+  const long saturated = first_only ? std::min<long>(1, ratio.size()) : ratio.size();
+  for (long j = 0; j < Cpinv.cols(); ++j) {
+    const double s = j < saturated ? std::clamp(ratio(j), -1.0, 1.0) : ratio(j);
+    for (long i = 0; i < Cpinv.rows(); ++i) K(i, j) = Cpinv(i, j) * s;
+  }
+}
+
 Mat sliding_gain(const Mat& Cpinv, const Vec& ratio, bool first_only) {
-  return Cpinv * saturate(ratio, first_only).asDiagonal();
+  Mat K;
+  sliding_gain_into(Cpinv, ratio, first_only, K);
+  return K;
 }
 
 Mat msif_gain(const Mat& C, const Mat& P, const Mat& R, double delta, bool first_only) {
@@ -139,42 +152,73 @@ void lyapunov_step_fixed(const double* f, const double* p, const double* d, doub
 
 }  // namespace
 
-Mat detail::lyapunov_step(const Mat& F, const Mat& P, const Mat& D) {
-  Mat out(P.rows(), P.cols());
+void detail::lyapunov_step_into(const Mat& F, const Mat& P, const Mat& D, Mat& out) {
+  out.resize(P.rows(), P.cols());
   const double *f = F.data(), *p = P.data(), *d = D.data();
-  if (with_small_size(P.rows(), [&](auto size) { lyapunov_step_fixed<decltype(size)::value>(f, p, d, out.data()); }))
-    return out;
-  return F * P * F.transpose() + D;
+  if (!with_small_size(P.rows(), [&](auto size) { lyapunov_step_fixed<decltype(size)::value>(f, p, d, out.data()); }))
+    out.noalias() = F * P * F.transpose() + D;
+}
+
+Mat detail::lyapunov_step(const Mat& F, const Mat& P, const Mat& D) {
+  Mat out;
+  lyapunov_step_into(F, P, D, out);
+  return out;
+}
+
+namespace {
+// C P into a temporary, each sum from the first product in ascending k (Eigen's
+// coefficient-based product); then d_i = sum_k (C P)_ik C_ik the same way, + R_ii. Row i
+// of C P is all that d_i needs, so the rows are formed one at a time. N = C's columns.
+template <int N>
+void innovation_variance_fixed(const double* c, long p, const double* P, const double* r, double* out) {
+  for (long i = 0; i < p; ++i) {
+    double ci[N], cpi[N];
+    for (int k = 0; k < N; ++k) ci[k] = c[i + k * p];
+    for (int j = 0; j < N; ++j) {
+      double sum = ci[0] * P[j * N];
+      for (int k = 1; k < N; ++k) sum = sum + ci[k] * P[k + j * N];
+      cpi[j] = sum;
+    }
+    double d = cpi[0] * ci[0];
+    for (int k = 1; k < N; ++k) d = d + cpi[k] * ci[k];
+    out[i] = d + r[i + i * p];
+  }
+}
+}  // namespace
+
+void detail::innovation_variance_diagonal_into(const Mat& C, const Mat& P, const Mat& R, Vec& out) {
+  const long p = C.rows(), n = C.cols();
+  out.resize(p);
+  if (p + n + n < 20 &&
+      with_small_size(n, [&](auto size) {
+        innovation_variance_fixed<decltype(size)::value>(C.data(), p, P.data(), R.data(), out.data());
+      }))
+    return;
+  out = (C * P * C.transpose() + R).diagonal();  // Eigen's blocked product (or n = 0)
 }
 
 Vec detail::innovation_variance_diagonal(const Mat& C, const Mat& P, const Mat& R) {
-  const long p = C.rows(), n = C.cols();
-  if (p + n + n >= 20 || n == 0) return (C * P * C.transpose() + R).diagonal();  // Eigen's blocked product
-  // C P into a temporary, each sum from the first product in ascending k (Eigen's
-  // coefficient-based product); then d_i = sum_k (C P)_ik C_ik the same way, + R_ii.
-  double cp[20 * 20];
-  for (long j = 0; j < n; ++j)
-    for (long i = 0; i < p; ++i) {
-      double sum = C(i, 0) * P(0, j);
-      for (long k = 1; k < n; ++k) sum = sum + C(i, k) * P(k, j);
-      cp[i + j * p] = sum;
-    }
-  Vec d(p);
-  for (long i = 0; i < p; ++i) {
-    double sum = cp[i] * C(i, 0);
-    for (long k = 1; k < n; ++k) sum = sum + cp[i + k * p] * C(i, k);
-    d(i) = sum + R(i, i);
-  }
+  Vec d;
+  innovation_variance_diagonal_into(C, P, R, d);
   return d;
 }
 
-Mat RiccatiFlow::apply(const Mat& P) const {
-  if (linear_) return detail::lyapunov_step(F22_, P, F21_);
+void RiccatiFlow::apply_into(const Mat& P, Mat& out) const {
+  if (linear_) {
+    detail::lyapunov_step_into(F22_, P, F21_, out);
+    return;
+  }
   const Mat X = F11_ + F12_ * P;
   const Mat Y = F21_ + F22_ * P;
   // P = Y X^-1  <=>  X^T P^T = Y^T
   Mat Pn = X.transpose().partialPivLu().solve(Y.transpose()).transpose();
-  return 0.5 * (Pn + Pn.transpose());
+  out = 0.5 * (Pn + Pn.transpose());
+}
+
+Mat RiccatiFlow::apply(const Mat& P) const {
+  Mat out;
+  apply_into(P, out);
+  return out;
 }
 
 Mat riccati_rk4(const Mat& A, const Mat& Q, const Mat& S, const Mat& P, double h) {
@@ -222,17 +266,27 @@ void Estimator::reset(const Vec& x0, const Mat& P0) {
   K_ = Mat::Zero(A_.rows(), C_.rows());
 }
 
-Mat Estimator::gain(const Vec& innovation) const {
+void Estimator::gain_into(const Vec& innovation, Mat& K) const {
   switch (kind_) {
     case FilterKind::Kalman:
-      return P_ * C_.transpose() * Rc_inv_;
+      K = P_ * C_.transpose() * Rc_inv_;
+      return;
     case FilterKind::MSIF:
-      return sliding_gain(Cpinv_, detail::innovation_variance_diagonal(C_, P_, R_) / cfg_.delta,
-                          cfg_.sat_first_channel_only);
+      detail::innovation_variance_diagonal_into(C_, P_, R_, ratio_);
+      ratio_ /= cfg_.delta;
+      sliding_gain_into(Cpinv_, ratio_, cfg_.sat_first_channel_only, K);
+      return;
     case FilterKind::SIF:
-      return sliding_gain(Cpinv_, innovation.cwiseAbs() / cfg_.delta);
+      ratio_ = innovation.cwiseAbs() / cfg_.delta;
+      sliding_gain_into(Cpinv_, ratio_, false, K);
+      return;
   }
-  return {};
+}
+
+Mat Estimator::gain(const Vec& innovation) const {
+  Mat K;
+  gain_into(innovation, K);
+  return K;
 }
 
 void Estimator::advance_covariance(const Mat& K) {
@@ -247,7 +301,8 @@ void Estimator::advance_covariance(const Mat& K) {
     return;
   }
   if (!own) {
-    P_ = kalman_flow_.apply(P_);
+    kalman_flow_.apply_into(P_, P_next_);
+    P_.swap(P_next_);
     return;
   }
   if (!same(K, flow_gain_)) {
@@ -255,7 +310,8 @@ void Estimator::advance_covariance(const Mat& K) {
     msif_flow_ = RiccatiFlow(F, Q_ + K * Rc_ * K.transpose(), Mat::Zero(F.rows(), F.cols()), dt_);
     flow_gain_ = K;
   }
-  P_ = msif_flow_.apply(P_);
+  msif_flow_.apply_into(P_, P_next_);
+  P_.swap(P_next_);
 }
 
 void Estimator::step(const Vec& u, const Vec& z, Rng* prediction_noise) {
@@ -268,7 +324,7 @@ void Estimator::step(const Vec& u, const Vec& z, Rng* prediction_noise) {
     zhat += LR_ * prediction_noise->normal_vector(C_.rows());
   }
   const Vec innovation = z - zhat;
-  K_ = gain(innovation);
+  gain_into(innovation, K_);
   step_continuous(u, innovation, z);
   advance_covariance(K_);
 }

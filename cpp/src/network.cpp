@@ -132,35 +132,10 @@ Vec SpikeCodingNetwork::V() const {
   return out;
 }
 
-namespace {
-// Index of the first non-finite value, or -1. Checked every step, so the common all-finite
-// case is one branch-free pass over the bits, which the compiler vectorises even for the
-// x86-64 baseline (SSE2 has no 64-bit compare): an exponent field e plus one unit of it
-// carries into the sign bit exactly when e is all ones (inf or NaN); the index is
-// searched for only when that pass found one.
-template <class Bits, class S>
-long first_non_finite(const S* v, long n) {
-  static_assert(sizeof(Bits) == sizeof(S), "bit pattern of the same width");
-  constexpr int kMantissa = sizeof(S) == 8 ? 52 : 23;
-  constexpr Bits kExponent = (sizeof(S) == 8 ? Bits(0x7FF) : Bits(0xFF)) << kMantissa;
-  constexpr Bits kSign = Bits(1) << (8 * sizeof(S) - 1);
-  Bits any = 0;
-  for (long i = 0; i < n; ++i) {
-    Bits b;
-    std::memcpy(&b, v + i, sizeof b);
-    any |= static_cast<Bits>((b & kExponent) + (Bits(1) << kMantissa));
-  }
-  any &= kSign;
-  if (!any) return -1;
-  for (long i = 0; i < n; ++i)
-    if (!std::isfinite(v[i])) return i;
-  return -1;
-}
-}  // namespace
 
 long SpikeCodingNetwork::first_non_finite_voltage() const {
-  return float32() ? first_non_finite<std::uint32_t>(V32_.data(), static_cast<long>(V32_.size()))
-                   : first_non_finite<std::uint64_t>(V_.data(), V_.size());
+  return float32() ? kernels_->first_non_finite_f32(V32_.data(), static_cast<long>(V32_.size()))
+                   : kernels_->first_non_finite_f64(V_.data(), V_.size());
 }
 
 void SpikeCodingNetwork::set_rates(const Vec& r) {

@@ -1,5 +1,8 @@
 // The kernels compiled with -mavx2 (CMakeLists.txt; no -mfma and -ffp-contract=off, so the
 // lanes round exactly as at the baseline). Only called when the CPU reports AVX2.
+#include <cmath>
+#include <cstring>
+
 #include "snnctrl/network_kernels.hpp"
 
 namespace snnctrl {

@@ -1,4 +1,7 @@
 // The kernels at the compiler's baseline (SSE2 on x86-64): the fallback every CPU runs.
+#include <cmath>
+#include <cstring>
+
 #include "snnctrl/network_kernels.hpp"
 
 namespace snnctrl {

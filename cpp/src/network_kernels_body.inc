@@ -336,6 +336,31 @@ void gemv_add(const ColumnMajorProduct& a) {
   }
 }
 
+// Index of the first non-finite value, or -1. Checked every step, so the common all-finite
+// case is one branch-free pass over the bits, which the compiler vectorises at this level's
+// width (SSE2 has no 64-bit compare, hence the arithmetic): an exponent field e plus one unit
+// of it carries into the sign bit exactly when e is all ones (inf or NaN); the index is
+// searched for only when that pass found one.
+template <class Bits, class S>
+long first_non_finite(const S* v, long n) {
+  static_assert(sizeof(Bits) == sizeof(S), "bit pattern of the same width");
+  constexpr int kMantissa = sizeof(S) == 8 ? 52 : 23;
+  constexpr Bits kExponent = (sizeof(S) == 8 ? Bits(0x7FF) : Bits(0xFF)) << kMantissa;
+  constexpr Bits kSign = Bits(1) << (8 * sizeof(S) - 1);
+  Bits any = 0;
+  for (long i = 0; i < n; ++i) {
+    Bits b;
+    std::memcpy(&b, v + i, sizeof b);
+    any |= static_cast<Bits>((b & kExponent) + (Bits(1) << kMantissa));
+  }
+  any &= kSign;
+  if (!any) return -1;
+  for (long i = 0; i < n; ++i)
+    if (!std::isfinite(v[i])) return i;
+  return -1;
+}
+
 extern const KernelSet kKernels;  // external linkage: network_kernels.cpp picks it
 const KernelSet kKernels = {kLevelName, &paper_voltages, &paper_rates, &gemv_add, &step_pass<double>, &spike_pass<double>, &step_pass<float>,
-                            &spike_pass<float>};
+                            &spike_pass<float>, &first_non_finite<std::uint64_t, double>,
+                            &first_non_finite<std::uint32_t, float>};

@@ -7,6 +7,7 @@
 #include "scenarios.hpp"
 #include "snnctrl/closed_loop.hpp"
 #include "snnctrl/network.hpp"
+#include "snnctrl/network_isa.hpp"
 
 using namespace snnctrl;
 
@@ -165,9 +166,13 @@ TEST(Network, SpikeCapStopsARunawayNetwork) {
 }
 
 // The per-step divergence check: the first non-finite voltage (inf or NaN) by index, in
-// both precisions, wherever it sits relative to the vectorised pass (first, middle, last).
+// both precisions, at every instruction-set level (the scan is a per-level kernel),
+// wherever it sits relative to the vectorised pass (first, middle, last).
 TEST(Network, FirstNonFiniteVoltageFindsTheFirstBadIndex) {
+  const std::string level = isa_level();
+  for (const std::string& l : isa_levels())
   for (Precision p : {Precision::Float64, Precision::Float32}) {
+    set_isa_level(l);
     NetworkConfig cfg;
     cfg.N = 37;
     cfg.lam = 0.1;
@@ -187,10 +192,11 @@ TEST(Network, FirstNonFiniteVoltageFindsTheFirstBadIndex) {
         s2.V(k) = bad;
         if (k < 36) s2.V(36) = nan;  // a later bad value must not be reported first
         net.restore(s2);
-        EXPECT_EQ(net.first_non_finite_voltage(), k) << "precision " << static_cast<int>(p) << " value " << bad;
+        EXPECT_EQ(net.first_non_finite_voltage(), k) << l << " precision " << static_cast<int>(p) << " value " << bad;
       }
     st.V.setConstant(3e38);  // large but finite in both precisions
     net.restore(st);
-    EXPECT_EQ(net.first_non_finite_voltage(), -1);
+    EXPECT_EQ(net.first_non_finite_voltage(), -1) << l;
   }
+  set_isa_level(level);
 }

@@ -15,6 +15,8 @@ Vec saturate(const Vec& v, bool first_only = false);
 
 // The sliding-innovation gain shape C^+ diag(sat(ratio)).
 Mat sliding_gain(const Mat& Cpinv, const Vec& ratio, bool first_only = false);
+// The same into K (resized to Cpinv's shape; no allocation when it has it already).
+void sliding_gain_into(const Mat& Cpinv, const Vec& ratio, bool first_only, Mat& K);
 // MSIF gain C^+ diag(sat(diag(C P C^T + R) / delta)).
 Mat msif_gain(const Mat& C, const Mat& P, const Mat& R, double delta, bool first_only = false);
 // SIF gain C^+ diag(sat(|innovation| / delta)).
@@ -24,9 +26,11 @@ namespace detail {
 // F P F^T + D, bit for bit that Eigen expression (Eigen's coefficient-based products up
 // to n = 6 written out over arrays on the stack, the expression itself above).
 Mat lyapunov_step(const Mat& F, const Mat& P, const Mat& D);
+void lyapunov_step_into(const Mat& F, const Mat& P, const Mat& D, Mat& out);  // out must not be P
 // diag(C P C^T + R), bit for bit that Eigen expression (the MSIF's gain ratios), without
 // forming the off-diagonal entries or any temporary on the heap below Eigen's blocked sizes.
 Vec innovation_variance_diagonal(const Mat& C, const Mat& P, const Mat& R);
+void innovation_variance_diagonal_into(const Mat& C, const Mat& P, const Mat& R, Vec& out);
 }  // namespace detail
 
 // Exact flow of P' = A P + P A^T + Q - P S P over h (Hamiltonian exponential,
@@ -37,6 +41,7 @@ class RiccatiFlow {
   RiccatiFlow() = default;
   RiccatiFlow(const Mat& A, const Mat& Q, const Mat& S, double h);
   Mat apply(const Mat& P) const;
+  void apply_into(const Mat& P, Mat& out) const;  // out must not be P; no allocation when S = 0
 
  private:
   Mat F11_, F12_, F21_, F22_;
@@ -61,6 +66,8 @@ class Estimator {
   void reset(const Vec& x0, const Mat& P0);
   // Gain for the current covariance (and innovation, for the SIF).
   Mat gain(const Vec& innovation) const;
+  // The same into K (no allocation for the sliding-innovation gains once K has its shape).
+  void gain_into(const Vec& innovation, Mat& K) const;
   // Advance the covariance one step given the gain used in it (the gain matters for
   // the MSIF's own covariance).
   void advance_covariance(const Mat& K);
@@ -96,6 +103,8 @@ class Estimator {
   FilterPropagator propagator_;
   Mat Ad_, Bd_, Qd_;
   std::vector<double> rk4_scratch_;  // paper_rk4's vectors
+  Mat P_next_;                       // advance_covariance's output, swapped with P_
+  mutable Vec ratio_;                // gain_into's ratios
 };
 
 }  // namespace snnctrl

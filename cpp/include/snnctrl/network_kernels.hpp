@@ -85,6 +85,8 @@ struct ColumnMajorProduct {
   double* out = nullptr;
 };
 
+// first_non_finite: the index of the first inf or NaN of v[0 .. n-1], or -1 (the per-step
+// divergence check, network.cpp).
 struct KernelSet {
   const char* name;
   void (*paper_voltages)(const PaperVoltagePass&);
@@ -94,6 +96,8 @@ struct KernelSet {
   long (*spike_f64)(const Panel<double>&, const SpikePass<double>&);
   long (*step_f32)(const Panel<float>&, const StepPass<float>&);
   long (*spike_f32)(const Panel<float>&, const SpikePass<float>&);
+  long (*first_non_finite_f64)(const double* v, long n);
+  long (*first_non_finite_f32)(const float* v, long n);
 };
 
 // The level networks built from now on use: the best the CPU supports, or SNNCTRL_ISA
