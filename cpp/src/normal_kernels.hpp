@@ -45,6 +45,25 @@ inline int trailing_zeros(std::uint64_t w) {  // w != 0
 // A uniform in (0, 1) from the top 53 bits.
 inline double unit_open(std::uint64_t bits) { return (static_cast<double>(bits >> 11) + 0.5) * 0x1.0p-53; }
 
+// The wedge test accepts when F = f_next + w (f_here - f_next) < 1, f_here = e^a <= 1 and
+// f_next = e^b >= 1 (computed with exp). Most draws are far from F = 1, and there the
+// bounds 1 + t <= e^t <= 1 + t + t^2 / (2 (1 - max(t, 0))) (|t| < 1/2; Taylor with
+// Lagrange remainder, e^xi <= 1 / (1 - xi)) settle it without the two exp calls:
+// F - 1 lies in [lo, hi] with lo = (1 - w) b + w a. The slack, far above the few ulps by
+// which the computed F and lo can miss the exact values, makes the decision the one the
+// exp-based test takes, so the stream of normals is the same bits.
+enum class WedgeBound { Accept, Reject, Undecided };
+inline WedgeBound wedge_bound_decides(double a, double b, double w) {
+  constexpr double kSlack = 1e-12;
+  if (!(std::fabs(a) < 0.5 && std::fabs(b) < 0.5)) return WedgeBound::Undecided;
+  const double lo = (1.0 - w) * b + w * a;
+  if (lo > kSlack) return WedgeBound::Reject;
+  const double ra = a * a / (1.0 - (a > 0 ? a : 0.0)), rb = b * b / (1.0 - (b > 0 ? b : 0.0));
+  const double hi = lo + 0.5 * ((1.0 - w) * rb + w * ra);
+  if (hi < -kSlack) return WedgeBound::Accept;
+  return WedgeBound::Undecided;
+}
+
 // The draw (layer, u) that missed its layer's box: the tail beyond R (Marsaglia's
 // exponential rejection) or the wedge test. Further uniforms come from `draws`; false
 // means rejected (a new attempt follows).
@@ -60,9 +79,20 @@ bool ziggurat_slow_path(int layer, double u, const ZigguratTables& z, Draws& dra
     return true;
   }
   const double x = u * z.x[layer];
-  const double f_here = std::exp(-0.5 * (z.x[layer] * z.x[layer] - x * x));
-  const double f_next = std::exp(-0.5 * (z.x[layer + 1] * z.x[layer + 1] - x * x));
-  if (f_next + unit_open(draws()) * (f_here - f_next) < 1.0) {
+  const double a = -0.5 * (z.x[layer] * z.x[layer] - x * x);          // log f_here
+  const double b = -0.5 * (z.x[layer + 1] * z.x[layer + 1] - x * x);  // log f_next
+  const double w = unit_open(draws());
+  switch (wedge_bound_decides(a, b, w)) {
+    case WedgeBound::Accept:
+      out = x;
+      return true;
+    case WedgeBound::Reject:
+      return false;
+    case WedgeBound::Undecided:
+      break;
+  }
+  const double f_here = std::exp(a), f_next = std::exp(b);
+  if (f_next + w * (f_here - f_next) < 1.0) {
     out = x;
     return true;
   }
