@@ -178,20 +178,18 @@ long over_panel(const Panel<S>& p, S* V, const S* T, double* r, const double* no
   for (long b = kSegments * per; b < full; ++b) op.run(at(b), last);
   const long k = full * kLanes, rest = p.N - k;
   if (rest > 0) {
-    S Vt[kLanes] = {}, Tt[kLanes];
-    double rt[kLanes] = {}, nt[kLanes] = {};
-    for (int l = 0; l < kLanes; ++l) Tt[l] = __builtin_inf();
-    for (long l = 0; l < rest; ++l) {
-      Vt[l] = V[k + l];
-      Tt[l] = T[k + l];
-      if (r) rt[l] = r[k + l];
-      if (noise) nt[l] = noise[k + l];
-    }
+    // Block copies (memcpy: this runs every pass, and N = 350 has 30 neurons here).
+    S Vt[kLanes], Tt[kLanes];
+    double rt[kLanes], nt[kLanes];
+    const std::size_t bytes = static_cast<std::size_t>(rest) * sizeof(S), bytes_d = static_cast<std::size_t>(rest) * sizeof(double);
+    std::memcpy(Vt, V + k, bytes);
+    std::memcpy(Tt, T + k, bytes);
+    for (long l = rest; l < kLanes; ++l) Vt[l] = 0, Tt[l] = __builtin_inf(), rt[l] = 0, nt[l] = 0;
+    if (r) std::memcpy(rt, r + k, bytes_d);
+    if (noise) std::memcpy(nt, noise + k, bytes_d);
     op.run(Block<S>{p.data + full * stride, Vt, Tt, r ? rt : nullptr, noise ? nt : nullptr, k}, last);
-    for (long l = 0; l < rest; ++l) {
-      V[k + l] = Vt[l];
-      if (r) r[k + l] = rt[l];
-    }
+    std::memcpy(V + k, Vt, bytes);
+    if (r) std::memcpy(r + k, rt, bytes_d);
   }
   for (long g = 1; g < kSegments; ++g) am[0].merge(am[g]);
   return am[0].result();
