@@ -48,7 +48,9 @@ inline Lanes<float>::V scaled_f64(const double* x, double gain, Lanes<float>::V)
 }
 template <class S>
 inline void scale_f64(double* x, double gain) {
-  for (int l = 0; l < kWidth<S>; ++l) x[l] = x[l] * gain;
+  // As double vectors: a loop over the lanes stayed scalar (4 loads, multiplies and stores).
+  typedef Lanes<double>::V D;
+  for (int l = 0; l < kWidth<S>; l += kWidth<double>) store(x + l, load<D>(x + l) * gain);
 }
 
 // Per lane the first index of the largest margin > 0 seen so far (strict >, neurons in
@@ -123,18 +125,23 @@ inline void weighted_rows(const S* panel, int m, const S* w, int p0, typename La
 template <class S>
 inline void step_block(const Block<S>& b, int m, const StepPass<S>& a, ArgMax<S>& am) {
   typedef typename Lanes<S>::V V;
+  // The pass's scalars as locals: read through `a`, they were loaded again after every
+  // store to V (which, for the compiler, might alias them).
+  const S decay = a.decay;
+  const double rate_gain = a.rate_gain, noise_gain = a.noise_gain, rate_decay = a.rate_decay;
+  const bool use_rate_gain = a.use_rate_gain;
   for (int p0 = 0; p0 < kParts<S>; p0 += kChunk<S>) {
     V c[kChunk<S>];
     weighted_rows(b.panel, m, a.w, p0, c);
     for (int p = 0; p < kChunk<S>; ++p) {
       const long o = static_cast<long>(p0 + p) * kWidth<S>;
-      V v = load<V>(b.V + o) * a.decay;
+      V v = load<V>(b.V + o) * decay;
       v = v + c[p];
-      if (a.use_rate_gain) v = v + scaled_f64(b.r + o, a.rate_gain, v);
-      if (b.noise) v = v + scaled_f64(b.noise + o, a.noise_gain, v);
+      if (use_rate_gain) v = v + scaled_f64(b.r + o, rate_gain, v);
+      if (b.noise) v = v + scaled_f64(b.noise + o, noise_gain, v);
       const V t = load<V>(b.T + o);  // loads before the stores: no 4 KiB aliasing stalls
       store(b.V + o, v);
-      scale_f64<S>(b.r + o, a.rate_decay);
+      scale_f64<S>(b.r + o, rate_decay);
       am.add(v - t, b.first + o);
     }
   }
