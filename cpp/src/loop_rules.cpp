@@ -8,6 +8,8 @@
 
 #include <unistd.h>  // sysconf: the machine's physical memory
 
+#include "snnctrl/network.hpp"
+
 namespace snnctrl {
 
 double divergence_bound(const Scenario& s) { return s.divergence_limit * std::max(1.0, s.x0.cwiseAbs().maxCoeff()); }
@@ -57,7 +59,10 @@ double run_memory_bytes(const Scenario& s) {
   const double series = rows * (4 * nx + s.model.nu() + s.model.nz() + 1);  // t, x, x_hat, P_diag, u, z, x_ref
   const double per_step = rows * 2;                                          // active counts and shares
   const double N = s.network.N, m = 2 * nx;
-  const double network = N * (6 * m + 8);  // decoders, G, G^T, voltages, rates, thresholds, scratch
+  double network = N * (6 * m + 8);  // decoders, G, G^T, voltages, rates, thresholds, scratch
+  if (s.network.spike_mode == SpikeMode::Impulse && s.network.precision == Precision::Float64 &&
+      s.network.N <= gram_max_neurons())
+    network += N * N;  // the spikes' Gram columns
   return 8 * (series + per_step + network);
 }
 

@@ -106,6 +106,7 @@ SpikeCodingNetwork::SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thre
       g32_.resize(G_.rows());
     } else if (!column_major_) {
       panel64_ = decoder_panel<double>(G_);
+      if (N <= gram_max_neurons()) gram_ready_.assign(N, 0);  // gram_ itself at the first spike
     }
   }
   update_effective_thresholds();
@@ -225,11 +226,26 @@ long SpikeCodingNetwork::fire_and_find_next(long i) {
     return kernels_->spike_f32(kernels::Panel<float>{panel32_.data(), N, m}, a);
   }
   V_(i) -= reset_self_;
+  const kernels::Panel<double> panel{panel64_.data(), N, m};
+  if (!gram_ready_.empty()) {
+    if (gram_.empty()) gram_.resize(static_cast<std::size_t>(N) * static_cast<std::size_t>(N));
+    double* col = gram_.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(N);
+    if (!gram_ready_[i]) {
+      kernels_->gram_column_f64(panel, G_.col(i).data(), col);
+      gram_ready_[i] = 1;
+    }
+    kernels::GramSpikePass a;
+    a.V = V_.data();
+    a.T = T_eff_.data();
+    a.col = col;
+    a.N = N;
+    return kernels_->spike_gram_f64(a);
+  }
   kernels::SpikePass<double> a;
   a.V = V_.data();
   a.T = T_eff_.data();
   a.g = G_.col(i).data();
-  return kernels_->spike_f64(kernels::Panel<double>{panel64_.data(), N, m}, a);
+  return kernels_->spike_f64(panel, a);
 }
 
 long SpikeCodingNetwork::integrate_impulse_step(const Drive& d, double ea, double el, double phi, double psi) {
@@ -262,6 +278,13 @@ std::atomic<long> g_column_major_min_neurons{65536};
 
 long column_major_min_neurons() { return g_column_major_min_neurons.load(); }
 void set_column_major_min_neurons(long n) { g_column_major_min_neurons.store(n); }
+
+namespace {
+std::atomic<long> g_gram_max_neurons{1024};
+}  // namespace
+
+long gram_max_neurons() { return g_gram_max_neurons.load(); }
+void set_gram_max_neurons(long n) { g_gram_max_neurons.store(n); }
 
 void SpikeCodingNetwork::step_impulse(const Drive& d, long step_index) {
   const double h = dt_, lam = cfg_.lam;

@@ -226,6 +226,49 @@ long spike_pass(const Panel<S>& p, const SpikePass<S>& a) {
   return over_panel(p, a.V, a.T, nullptr, nullptr, SpikeOp<S>{a, p.m});
 }
 
+void gram_column(const Panel<double>& p, const double* g, double* out) {
+  typedef Lanes<double>::V V;
+  constexpr int W = kWidth<double>;
+  const long stride = static_cast<long>(p.m) * kLanes;
+  for (long k = 0; k < p.N; k += kLanes) {  // the partial block's panel is padded with zeros
+    const double* block = p.data + (k / kLanes) * stride;
+    for (int p0 = 0; p0 < kParts<double>; p0 += kChunk<double>) {
+      V c[kChunk<double>];
+      weighted_rows(block, p.m, g, p0, c);
+      for (int q = 0; q < kChunk<double>; ++q) {
+        const long o = k + static_cast<long>(p0 + q) * W;
+        if (o + W <= p.N) {
+          store(out + o, c[q]);
+        } else {
+          for (int l = 0; o + l < p.N; ++l) out[o + l] = c[q][l];
+        }
+      }
+    }
+  }
+}
+
+long spike_gram(const GramSpikePass& a) {
+  typedef Lanes<double>::V V;
+  constexpr long W = kWidth<double>;
+  ArgMax<double> am;
+  long i = 0;
+  for (; i + W <= a.N; i += W) {
+    const V v = load<V>(a.V + i) - load<V>(a.col + i);
+    const V t = load<V>(a.T + i);
+    store(a.V + i, v);
+    am.add(v - t, i);
+  }
+  // The lanes' result, then the last N mod W neurons (higher indices: a tie keeps the lanes').
+  long best = am.result();
+  double best_margin = best >= 0 ? a.V[best] - a.T[best] : 0.0;
+  for (; i < a.N; ++i) {
+    a.V[i] = a.V[i] - a.col[i];
+    const double margin = a.V[i] - a.T[i];
+    if (margin > best_margin) best_margin = margin, best = i;
+  }
+  return best;
+}
+
 // The paper-code RK4 passes (network_kernels.hpp) on a neuron group of type T: one
 // vector of kWidth<double> neurons or, for the last N mod kWidth, one double. The same
 // source for both, so a lane does exactly what the scalar tail does.
@@ -367,5 +410,5 @@ long first_non_finite(const S* v, long n) {
 
 extern const KernelSet kKernels;  // external linkage: network_kernels.cpp picks it
 const KernelSet kKernels = {kLevelName, &paper_voltages, &paper_rates, &gemv_add, &step_pass<double>, &spike_pass<double>, &step_pass<float>,
-                            &spike_pass<float>, &first_non_finite<std::uint64_t, double>,
+                            &spike_pass<float>, &gram_column, &spike_gram, &first_non_finite<std::uint64_t, double>,
                             &first_non_finite<std::uint32_t, float>};

@@ -117,12 +117,29 @@ void check_level(const kernels::KernelSet& ks, long N, int m, bool with_extras) 
   s.V = c.V.data();
   s.T = c.T.data();
   s.g = g.data();
+  const std::vector<S> V_before_spike = c.V;
   if constexpr (sizeof(S) == 8)
     got = ks.spike_f64(c.view(), s);
   else
     got = ks.spike_f32(c.view(), s);
   EXPECT_EQ(got, argmax(V, c.T)) << ks.name << " N " << N;
   EXPECT_EQ(c.V, V) << ks.name << " N " << N;
+  if constexpr (sizeof(S) == 8) {
+    // The same spike from the stored Gram column: the column is the spike pass's sums,
+    // and the pass from it gives the same voltages and the same next neuron.
+    std::vector<double> col(static_cast<std::size_t>(N), -1.0), expect_col;
+    for (long k = 0; k < N; ++k) expect_col.push_back(c.column_sum(k, g.data()));
+    ks.gram_column_f64(c.view(), g.data(), col.data());
+    EXPECT_EQ(col, expect_col) << ks.name << " N " << N << " m " << m;
+    std::vector<double> Vg = V_before_spike;
+    kernels::GramSpikePass gs;
+    gs.V = Vg.data();
+    gs.T = c.T.data();
+    gs.col = col.data();
+    gs.N = N;
+    EXPECT_EQ(ks.spike_gram_f64(gs), got) << ks.name << " N " << N;
+    EXPECT_EQ(Vg, V) << ks.name << " N " << N;
+  }
 }
 
 class NetworkKernels : public ::testing::Test {

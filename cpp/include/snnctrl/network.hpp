@@ -40,6 +40,14 @@ Vec spike_thresholds(const Mat& G, double lam, double mu, double nu, double divi
 long column_major_min_neurons();
 void set_column_major_min_neurons(long n);
 
+// Impulse-mode float64 networks on the panel kernels with at most this many neurons keep
+// each spiking neuron's Gram column G^T g_i (N doubles, computed at its first spike, in
+// the spike pass's own sums) and take a spike off the voltages from it: N loads instead
+// of an m x N pass, the same bits (docs/performance.md). Memory: up to N^2 doubles
+// (8 MiB at the default 1024). Tests and benchmarks move it (0: never).
+long gram_max_neurons();
+void set_gram_max_neurons(long n);
+
 class SpikeCodingNetwork {
  public:
   SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thresholds, double dt, std::uint64_t seed);
@@ -112,6 +120,8 @@ class SpikeCodingNetwork {
   // thresholds with +inf for silenced neurons, in the precision of the voltages.
   const kernels::KernelSet* kernels_;
   std::vector<double> panel64_;
+  std::vector<double> gram_;       // N x N, column i valid once gram_ready_[i] (gram_max_neurons)
+  std::vector<char> gram_ready_;
   std::vector<float> panel32_, V32_, T32_, w32_, g32_;
   Vec T_eff_;
   double dt_, a_, kappa_, reset_self_;

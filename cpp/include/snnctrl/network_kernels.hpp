@@ -85,6 +85,18 @@ struct ColumnMajorProduct {
   double* out = nullptr;
 };
 
+// Gram columns (small float64 networks, network.cpp): gram_column_f64 writes
+// out_k = sum_j G_jk g_j for every neuron k, each sum the spike pass's (from 0, rows in
+// order), so it is the very value a spike pass subtracts from V_k; spike_gram_f64 then
+// does that spike pass from the stored column: V_k = V_k - col_k and the arg-max, the same
+// bits as spike_f64 at a tenth of the arithmetic.
+struct GramSpikePass {
+  double* V = nullptr;
+  const double* T = nullptr;
+  const double* col = nullptr;  // N: the spiking neuron's Gram column
+  long N = 0;
+};
+
 // first_non_finite: the index of the first inf or NaN of v[0 .. n-1], or -1 (the per-step
 // divergence check, network.cpp).
 struct KernelSet {
@@ -96,6 +108,8 @@ struct KernelSet {
   long (*spike_f64)(const Panel<double>&, const SpikePass<double>&);
   long (*step_f32)(const Panel<float>&, const StepPass<float>&);
   long (*spike_f32)(const Panel<float>&, const SpikePass<float>&);
+  void (*gram_column_f64)(const Panel<double>&, const double* g, double* out);
+  long (*spike_gram_f64)(const GramSpikePass&);
   long (*first_non_finite_f64)(const double* v, long n);
   long (*first_non_finite_f32)(const float* v, long n);
 };

@@ -1,10 +1,15 @@
-// The column-major path of large float64 networks (Eigen products over G^T,
-// column_major_min_neurons) against the fused panel kernels: the same trajectory, estimates,
-// commands and spikes, bit for bit, at every instruction-set level, through silencing, an
-// outlier burst and the spike cap. float32 networks keep the panel (checked unchanged too).
+// The three float64 paths of an impulse network against each other: the fused panel
+// kernels, the panel kernels with stored Gram columns for the spikes (small networks,
+// gram_max_neurons) and the column-major path of large networks (Eigen products over G^T,
+// column_major_min_neurons): the same trajectory, estimates, commands and spikes, bit for
+// bit, at every instruction-set level, through silencing, an outlier burst and the spike
+// cap. float32 networks keep the panel (checked unchanged too).
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "scenarios.hpp"
 #include "snnctrl/closed_loop.hpp"
@@ -15,20 +20,34 @@
 namespace snnctrl {
 namespace {
 
-// Runs s with every network on the panel kernels and with every float64 network on the
-// column-major path, at every instruction-set level this CPU has.
+// The paths as (column_major_min_neurons, gram_max_neurons): panel kernels alone, panel
+// kernels with Gram columns, column-major.
+const std::pair<long, long> kPaths[] = {{1L << 40, 0L}, {1L << 40, 1L << 40}, {0L, 0L}};
+
+// Sets a path for the lifetime of the object (networks read the switches when built).
+struct UsePath {
+  explicit UsePath(std::pair<long, long> p) {
+    set_column_major_min_neurons(p.first);
+    set_gram_max_neurons(p.second);
+  }
+  ~UsePath() {
+    set_column_major_min_neurons(column_major_);
+    set_gram_max_neurons(gram_);
+  }
+  long column_major_ = column_major_min_neurons(), gram_ = gram_max_neurons();
+};
+
+// Runs s on every path at every instruction-set level this CPU has.
 std::vector<SimulationResult> run_both(const Scenario& s, const std::string& method, std::uint64_t seed) {
-  const long saved = column_major_min_neurons();
   const std::string level = isa_level();
   std::vector<SimulationResult> out;
   for (const std::string& l : isa_levels()) {
     set_isa_level(l);
-    for (long min_n : {1L << 40, 0L}) {
-      set_column_major_min_neurons(min_n);
+    for (const auto& path : kPaths) {
+      UsePath use(path);
       out.push_back(simulate(s, method, seed));
     }
   }
-  set_column_major_min_neurons(saved);
   set_isa_level(level);
   return out;
 }
@@ -51,9 +70,9 @@ void expect_identical(const std::vector<SimulationResult>& runs) {
   }
 }
 
-class ColumnMajorEqualsPanel : public ::testing::TestWithParam<Precision> {};
+class FloatPathsAgree : public ::testing::TestWithParam<Precision> {};
 
-TEST_P(ColumnMajorEqualsPanel, RendezvousWithNoise) {
+TEST_P(FloatPathsAgree, RendezvousWithNoise) {
   Scenario s = fixtures::rendezvous(400, 350);  // 350 = 10 full blocks and a partial one
   s.network.precision = GetParam();
   const auto r = run_both(s, "snn-lqr-msif", 3);
@@ -61,7 +80,7 @@ TEST_P(ColumnMajorEqualsPanel, RendezvousWithNoise) {
   EXPECT_GT(r.front().spike_steps.size(), 100u);
 }
 
-TEST_P(ColumnMajorEqualsPanel, SilencingAndOutlierBurst) {
+TEST_P(FloatPathsAgree, SilencingAndOutlierBurst) {
   Scenario s = fixtures::rendezvous(300, 700);
   s.network.precision = GetParam();
   Silencing ev;
@@ -79,33 +98,32 @@ TEST_P(ColumnMajorEqualsPanel, SilencingAndOutlierBurst) {
   EXPECT_GT(burst, 50u);  // the burst did happen
 }
 
-TEST_P(ColumnMajorEqualsPanel, WorkbenchBothMethods) {
+TEST_P(FloatPathsAgree, WorkbenchBothMethods) {
   Scenario s = fixtures::workbench(300, 130);
   s.network.precision = GetParam();
   for (const char* method : {"snn-lqr-msif", "snn-msif+lqr"}) expect_identical(run_both(s, method, 7));
 }
 
-TEST_P(ColumnMajorEqualsPanel, SpikeCapStopsBothAlike) {
+TEST_P(FloatPathsAgree, SpikeCapStopsBothAlike) {
   Scenario s = fixtures::rendezvous(200, 300);
   s.network.precision = GetParam();
   s.network.max_spikes_per_step = 3;
   s.noise.outliers.push_back(Outlier{5.0, 300.0});
-  std::string panel_error, column_error;
-  const long saved = column_major_min_neurons();
-  for (long min_n : {1L << 40, 0L}) {
-    set_column_major_min_neurons(min_n);
+  std::vector<std::string> errors;
+  for (const auto& path : kPaths) {
+    UsePath use(path);
     try {
       simulate(s, "snn-lqr-msif", 2);
+      errors.emplace_back();
     } catch (const SimulationDiverged& e) {
-      (min_n ? panel_error : column_error) = e.what();
+      errors.emplace_back(e.what());
     }
   }
-  set_column_major_min_neurons(saved);
-  EXPECT_FALSE(panel_error.empty());
-  EXPECT_EQ(panel_error, column_error);
+  EXPECT_FALSE(errors.front().empty());
+  for (const std::string& e : errors) EXPECT_EQ(e, errors.front());
 }
 
-INSTANTIATE_TEST_SUITE_P(Precisions, ColumnMajorEqualsPanel, ::testing::Values(Precision::Float64, Precision::Float32));
+INSTANTIATE_TEST_SUITE_P(Precisions, FloatPathsAgree, ::testing::Values(Precision::Float64, Precision::Float32));
 
 }  // namespace
 }  // namespace snnctrl
