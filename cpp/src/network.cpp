@@ -106,7 +106,7 @@ SpikeCodingNetwork::SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thre
       g32_.resize(G_.rows());
     } else if (!column_major_) {
       panel64_ = decoder_panel<double>(G_);
-      if (N <= gram_max_neurons()) gram_ready_.assign(N, 0);  // gram_ itself at the first spike
+      if (N <= gram_max_neurons()) gram_slot_.assign(N, -1);  // gram_ itself at the first spike
     }
   }
   update_effective_thresholds();
@@ -227,13 +227,17 @@ long SpikeCodingNetwork::fire_and_find_next(long i) {
   }
   V_(i) -= reset_self_;
   const kernels::Panel<double> panel{panel64_.data(), N, m};
-  if (!gram_ready_.empty()) {
-    if (gram_.empty()) gram_.resize(static_cast<std::size_t>(N) * static_cast<std::size_t>(N));
-    double* col = gram_.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(N);
-    if (!gram_ready_[i]) {
-      kernels_->gram_column_f64(panel, G_.col(i).data(), col);
-      gram_ready_[i] = 1;
+  if (!gram_slot_.empty()) {
+    // Columns in the order of first spikes (only those are ever touched: 239 of 350 in
+    // the rendezvous run), the room for all reserved once, so no column moves.
+    const std::size_t n = static_cast<std::size_t>(N);
+    if (gram_slot_[i] < 0) {
+      if (gram_.capacity() < n * n) gram_.reserve(n * n);
+      gram_slot_[i] = static_cast<long>(gram_.size());
+      gram_.resize(gram_.size() + n);
+      kernels_->gram_column_f64(panel, G_.col(i).data(), gram_.data() + gram_slot_[i]);
     }
+    const double* col = gram_.data() + gram_slot_[i];
     kernels::GramSpikePass a;
     a.V = V_.data();
     a.T = T_eff_.data();

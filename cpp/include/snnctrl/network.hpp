@@ -120,8 +120,8 @@ class SpikeCodingNetwork {
   // thresholds with +inf for silenced neurons, in the precision of the voltages.
   const kernels::KernelSet* kernels_;
   std::vector<double> panel64_;
-  std::vector<double> gram_;       // N x N, column i valid once gram_ready_[i] (gram_max_neurons)
-  std::vector<char> gram_ready_;
+  std::vector<double> gram_;     // Gram columns of the neurons that spiked (gram_max_neurons)
+  std::vector<long> gram_slot_;  // where neuron i's column starts in gram_, or -1
   std::vector<float> panel32_, V32_, T32_, w32_, g32_;
   Vec T_eff_;
   double dt_, a_, kappa_, reset_self_;
