@@ -70,8 +70,11 @@ bool is_observable(const Mat& A, const Mat& C) {
   return controllability_rank(A.transpose(), C.transpose()) == A.rows();
 }
 
-bool is_stabilizable(const Mat& A, const Mat& B) {
+namespace {
+// The PBH test: rank [lambda I - A, B] = n at every eigenvalue with Re lambda >= 0.
+bool pbh_stabilizable(const Mat& A, const Mat& B) {
   using CMat = Eigen::MatrixXcd;
+  if (A.rows() == 0) return true;  // no modes (callers reject empty models before this)
   Eigen::EigenSolver<Mat> es(A);
   const long n = A.rows();
   for (long i = 0; i < n; ++i) {
@@ -88,6 +91,29 @@ bool is_stabilizable(const Mat& A, const Mat& B) {
     if (r < n) return false;
   }
   return true;
+}
+
+bool same_matrix(const Mat& a, const Mat& b) { return a.rows() == b.rows() && a.cols() == b.cols() && a == b; }
+}  // namespace
+
+bool is_stabilizable(const Mat& A, const Mat& B) {
+  // A run asks about the same pairs several times ((A, B) in Scenario::validate, again
+  // when the controller validates the scenario it is built from, and in lqr; (A^T, C^T)
+  // twice), and each answer costs an eigen-decomposition and a complex SVD per marginal
+  // mode. The last two pairs asked on this thread are remembered with their answers
+  // (exact matrix equality, so the answer is the one the test would give).
+  struct Entry {
+    Mat A, B;
+    bool stabilizable = false, used = false;
+  };
+  thread_local Entry memo[2];
+  thread_local int next = 0;
+  for (const Entry& e : memo)
+    if (e.used && same_matrix(e.A, A) && same_matrix(e.B, B)) return e.stabilizable;
+  const bool answer = pbh_stabilizable(A, B);
+  memo[next] = Entry{A, B, answer, true};
+  next = 1 - next;
+  return answer;
 }
 
 bool is_detectable(const Mat& A, const Mat& C) { return is_stabilizable(A.transpose(), C.transpose()); }

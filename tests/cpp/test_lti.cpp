@@ -66,6 +66,28 @@ TEST(Controllability, PrintedWorkbenchMatrixIsUncontrollable) {
   EXPECT_TRUE(is_observable(di.A, di.C));
 }
 
+// is_stabilizable remembers its last two pairs: answers must not leak between pairs,
+// whatever the order they are asked in (an empty pair, pairs one entry apart, A and A^T).
+TEST(Controllability, RememberedAnswersStayWithTheirPair) {
+  Mat A(2, 2), B(2, 1);
+  A << 0, 0, 0, 1;
+  B << 0, 1;
+  Mat B_ok = B;
+  B_ok(0) = 1;  // reaches the mode at 0 too
+  const LinearModel di = double_integrator();
+  const Mat none(0, 0), none_b(0, 1);
+  struct Ask {
+    const Mat *A, *B;
+    bool expect;
+  };
+  const Ask asks[] = {{&A, &B, false}, {&A, &B_ok, true}, {&none, &none_b, true}, {&di.A, &di.B, true},
+                      {&A, &B, false}, {&none, &none_b, true}, {&A, &B_ok, true}, {&A, &B, false}};
+  for (int round = 0; round < 3; ++round)
+    for (const Ask& q : asks) EXPECT_EQ(is_stabilizable(*q.A, *q.B), q.expect) << "round " << round;
+  EXPECT_FALSE(is_detectable(A, B.transpose()));  // the same test on (A^T, C^T)
+  EXPECT_TRUE(is_detectable(di.A, di.C));
+}
+
 TEST(Presets, ClohessyWiltshireTerms) {
   const double n = mean_motion(398600.0, 6771.0);
   EXPECT_NEAR(n, 1.1332e-3, 1e-7);
