@@ -57,12 +57,13 @@ void run_loop(const Scenario& s, const std::string& method, std::uint64_t seed, 
     r.silenced_count = Eigen::VectorXi::Zero(K + 1);
   }
   Vec z = plant.measure();
+  Vec xhat, p_diag;  // kept over the steps
   for (long k = 0;; ++k) {
     bool saturated = false;
     const Vec u = ctrl->command(plant.x(), &saturated);
     if (saturated && k < K) ++r.saturated_steps;
-    const Vec xhat = ctrl->estimate();
-    const Vec p_diag = ctrl->covariance_diagonal();
+    ctrl->estimate_into(xhat);
+    ctrl->covariance_diagonal_into(p_diag);
     check_divergence(s, method, k, plant.x(), xhat, u);
     long where = 0;
     if (const char* why = estimator_divergence(*ctrl, z, xhat, p_diag, &where))

@@ -28,10 +28,11 @@ Vec Controller::command(const Vec& x_true, bool* saturated) const {
   return u;
 }
 
-Vec Controller::advance_reference(const Vec& x_ref) {
+const Vec& Controller::advance_reference(const Vec& x_ref) {
   x_ref_prev_ = x_ref_;
   x_ref_ = x_ref;
-  return (x_ref_ - x_ref_prev_) / dt_;
+  x_ref_dot_ = (x_ref_ - x_ref_prev_) / dt_;
+  return x_ref_dot_;
 }
 
 void Controller::save(ByteWriter& w) const {
@@ -91,6 +92,8 @@ class FilterLqr final : public Controller {
   }
   Vec estimate() const override { return filter_.x(); }
   Vec covariance_diagonal() const override { return filter_.P().diagonal(); }
+  void estimate_into(Vec& out) const override { out = filter_.x(); }
+  void covariance_diagonal_into(Vec& out) const override { out = filter_.P().diagonal(); }
   std::unique_ptr<Controller> clone() const override { return std::make_unique<FilterLqr>(*this); }
   void save(ByteWriter& w) const override {
     Controller::save(w);
@@ -139,17 +142,20 @@ class SpikingController final : public Controller {
   }
 
   void update(const Vec& z, const Vec& u, const Vec& x_ref, long k_next) override {
-    const Vec x_ref_dot = advance_reference(x_ref);
+    const Vec& x_ref_dot = advance_reference(x_ref);
     apply_silencing(k_next);
-    const Vec xhat = estimate();
-    gain_source_.gain_into(z - model_hat_.C * xhat, K_);
+    // Only the SIF's gain reads the innovation (the MSIF's depends on P alone).
+    if (gain_source_.kind() == FilterKind::SIF) innovation_ = z - model_hat_.C * estimate();
+    gain_source_.gain_into(innovation_, K_);
     network_.step(drive(K_, z, u, x_ref_dot), k_next);
     gain_source_.advance_covariance(K_);
     if (!full_) u_ext_ = -Kc_ * (estimate() - x_ref_);
   }
 
   Vec estimate() const override { return scale_.asDiagonal() * network_.decoded().head(n_); }
+  void estimate_into(Vec& out) const override { out = scale_.asDiagonal() * network_.decoded().head(n_); }
   Vec covariance_diagonal() const override { return gain_source_.P().diagonal(); }
+  void covariance_diagonal_into(Vec& out) const override { out = gain_source_.P().diagonal(); }
   const SpikeCodingNetwork* network() const override { return &network_; }
   std::unique_ptr<Controller> clone() const override { return std::make_unique<SpikingController>(*this); }
   void save(ByteWriter& w) const override {
@@ -274,6 +280,7 @@ class SpikingController final : public Controller {
   long n_ = 0;
   Vec scale_, inv_scale_;  // 1 / scale, kept: drive() needs it every step
   Mat K_;                  // the step's filter gain (kept: no allocation a step)
+  Vec innovation_;         // z - C x_hat, formed for the SIF's gain only
   Mat A_, B_, C_, Kc_S_, D_;
   Estimator gain_source_;  // the filter's covariance and gain (data independent: MSIF, Kalman)
   SpikeCodingNetwork network_;

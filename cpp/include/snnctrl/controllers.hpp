@@ -27,6 +27,9 @@ class Controller {
   virtual void update(const Vec& z, const Vec& u, const Vec& x_ref, long k_next) = 0;
   virtual Vec estimate() const = 0;
   virtual Vec covariance_diagonal() const = 0;
+  // The same into out (the loop's kept buffers: no allocation once out has the size).
+  virtual void estimate_into(Vec& out) const { out = estimate(); }
+  virtual void covariance_diagonal_into(Vec& out) const { out = covariance_diagonal(); }
   // Spiking controllers only.
   virtual const SpikeCodingNetwork* network() const { return nullptr; }
   // Deep copy (FMU get/set state) and byte serialisation of the dynamic state.
@@ -38,12 +41,12 @@ class Controller {
 
  protected:
   Controller(const Scenario& s, std::string method);
-  // Stores x_ref and returns its backward-difference derivative.
-  Vec advance_reference(const Vec& x_ref);
+  // Stores x_ref and returns its backward-difference derivative (kept until the next call).
+  const Vec& advance_reference(const Vec& x_ref);
   std::string method_;
   Mat Kc_;
   double dt_;
-  Vec x_ref_, x_ref_prev_;
+  Vec x_ref_, x_ref_prev_, x_ref_dot_;
   Feedback feedback_;
   LinearModel model_hat_;  // estimator model: model_scale * A
   Vec u_max_;              // empty: unbounded
