@@ -250,20 +250,23 @@ void gram_column(const Panel<double>& p, const double* g, double* out) {
 long spike_gram(const GramSpikePass& a) {
   typedef Lanes<double>::V V;
   constexpr long W = kWidth<double>;
+  double* Vp = a.V;  // locals: through `a` they were reloaded after every store to V
+  const double *Tp = a.T, *col = a.col;
+  const long N = a.N;
   ArgMax<double> am;
   long i = 0;
-  for (; i + W <= a.N; i += W) {
-    const V v = load<V>(a.V + i) - load<V>(a.col + i);
-    const V t = load<V>(a.T + i);
-    store(a.V + i, v);
+  for (; i + W <= N; i += W) {
+    const V v = load<V>(Vp + i) - load<V>(col + i);
+    const V t = load<V>(Tp + i);
+    store(Vp + i, v);
     am.add(v - t, i);
   }
   // The lanes' result, then the last N mod W neurons (higher indices: a tie keeps the lanes').
   long best = am.result();
-  double best_margin = best >= 0 ? a.V[best] - a.T[best] : 0.0;
-  for (; i < a.N; ++i) {
-    a.V[i] = a.V[i] - a.col[i];
-    const double margin = a.V[i] - a.T[i];
+  double best_margin = best >= 0 ? Vp[best] - Tp[best] : 0.0;
+  for (; i < N; ++i) {
+    Vp[i] = Vp[i] - col[i];
+    const double margin = Vp[i] - Tp[i];
     if (margin > best_margin) best_margin = margin, best = i;
   }
   return best;

@@ -1,7 +1,8 @@
 // The spike coding network: leaky integrate-and-fire neurons whose recurrent weights are
 // all low rank plus identity, applied as G^T (M (G r)) so that a step costs O(N m) and a
 // spike O(N m), m = rows of the stacked decoder G (n or 2n). Nothing N x N is formed
-// unless the dense reference path (tests only) is asked for.
+// except the Gram columns of small networks (gram_max_neurons: at most 1024 neurons,
+// only the columns of neurons that spike) and the dense reference path (tests only).
 #pragma once
 #include <vector>
 
