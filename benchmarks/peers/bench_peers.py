@@ -38,6 +38,10 @@ BENCH = os.path.dirname(HERE)
 ROOT = os.path.dirname(BENCH)
 
 
+ENGINE_RUNS_PER_ROUND = 9  # the engine's full run, and as many 1-step runs (its set-up)
+STANDALONE_RUNS_PER_ROUND = 5  # the compiled Brian2 binaries (about 0.1 s each)
+
+
 def _parse():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--quick", action="store_true", help="600 steps, one round, no dynamics runs at large N")
@@ -158,11 +162,13 @@ def bench_timing(steps, rounds):
     run_engine(sc)
     for rnd in range(rounds):
         print(f"  round {rnd + 1}/{rounds}", flush=True)
-        for _ in range(3):
+        # Many short engine runs (about 10 ms each): a median of few is at the mercy of
+        # one burst of the shared host, which moved the ratios by 1.3x between runs.
+        for _ in range(ENGINE_RUNS_PER_ROUND):
             engine.append(run_engine(sc))
             engine_one.append(run_engine(one))
         for name, directory in standalone.items():
-            for _ in range(3):
+            for _ in range(STANDALONE_RUNS_PER_ROUND):
                 out["peers"][name]["runs"].append(run_standalone_binary(directory))
         for name, (script, args) in cfg.items():
             if "error" in out["peers"][name]:
