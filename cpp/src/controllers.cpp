@@ -226,7 +226,7 @@ class SpikingController final : public Controller {
     const double lam = cfg_.lam;
     const bool leaky = cfg_.leak == VoltageLeak::Leaky;
     const long m = full_ && !ref_input_ ? 2 * n_ : n_;
-    if (drive_.L.rows() != m || K.rows() != drive_gain_.rows() || K != drive_gain_) {
+    if (drive_.L.rows() != m || !same_matrix(K, drive_gain_)) {
       // Slow weights. Exact presets: the exactly discretised filter, written as a rate
       // (F = (Phi_x - I)/h, B = Phi_u/h, K = Phi_z/h), so that the spike-free limit is
       // the exact filter; they tend to the paper's A - K C, B, K as h -> 0.

@@ -14,10 +14,6 @@ Vec saturate(const Vec& v, bool first_only) {
   return out;
 }
 
-namespace {
-bool same(const Mat& a, const Mat& b) { return a.rows() == b.rows() && a.cols() == b.cols() && a == b; }
-}  // namespace
-
 void sliding_gain_into(const Mat& Cpinv, const Vec& ratio, bool first_only, Mat& K) {
   // Cpinv * saturate(ratio).asDiagonal() coefficient by coefficient (one product each, as
   // Eigen's diagonal product), without the temporaries.
@@ -305,7 +301,7 @@ void Estimator::advance_covariance(const Mat& K) {
     P_.swap(P_next_);
     return;
   }
-  if (!same(K, flow_gain_)) {
+  if (!same_matrix(K, flow_gain_)) {
     const Mat F = A_ - K * C_;
     msif_flow_ = RiccatiFlow(F, Q_ + K * Rc_ * K.transpose(), Mat::Zero(F.rows(), F.cols()), dt_);
     flow_gain_ = K;
@@ -348,7 +344,7 @@ void Estimator::step_continuous(const Vec& u, const Vec& innovation, const Vec& 
     return;
   }
   // Exact: xhat' = (A - K C) xhat + B u + K z with u and z held.
-  if (!same(K_, state_gain_)) {
+  if (!same_matrix(K_, state_gain_)) {
     propagator_ = exact_filter_propagator(A_, B_, C_, K_, dt_);
     state_gain_ = K_;
   }

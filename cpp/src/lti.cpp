@@ -92,8 +92,6 @@ bool pbh_stabilizable(const Mat& A, const Mat& B) {
   }
   return true;
 }
-
-bool same_matrix(const Mat& a, const Mat& b) { return a.rows() == b.rows() && a.cols() == b.cols() && a == b; }
 }  // namespace
 
 bool is_stabilizable(const Mat& A, const Mat& B) {

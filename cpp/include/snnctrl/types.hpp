@@ -9,6 +9,10 @@ namespace snnctrl {
 using Mat = Eigen::MatrixXd;
 using Vec = Eigen::VectorXd;
 
+// The same shape and exactly the same entries (a NaN never matches): the test the caches
+// keyed on a matrix use (a gain's flow or propagator, a stabilisability answer).
+inline bool same_matrix(const Mat& a, const Mat& b) { return a.rows() == b.rows() && a.cols() == b.cols() && a == b; }
+
 // Bad input: `parameter` names what was wrong, so the Python face can map it to a
 // ValueError that names the parameter and the FMU can log it.
 class InvalidArgument : public std::invalid_argument {
