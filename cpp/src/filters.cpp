@@ -7,10 +7,16 @@
 
 namespace snnctrl {
 
+namespace {
+// Entry i of sat(v): clipped to [-1, 1], or with first_only (published-code bug) only v(0).
+double saturated(const Vec& v, long i, bool first_only) {
+  return i == 0 || !first_only ? std::clamp(v(i), -1.0, 1.0) : v(i);
+}
+}  // namespace
+
 Vec saturate(const Vec& v, bool first_only) {
-  Vec out = v;
-  const long n = first_only ? std::min<long>(1, v.size()) : v.size();
-  for (long i = 0; i < n; ++i) out(i) = std::clamp(v(i), -1.0, 1.0);
+  Vec out(v.size());
+  for (long i = 0; i < v.size(); ++i) out(i) = saturated(v, i, first_only);
   return out;
 }
 
@@ -18,9 +24,8 @@ void sliding_gain_into(const Mat& Cpinv, const Vec& ratio, bool first_only, Mat&
   // Cpinv * saturate(ratio).asDiagonal() coefficient by coefficient (one product each, as
   // Eigen's diagonal product), without the temporaries.
   K.resize(Cpinv.rows(), Cpinv.cols());
-  const long saturated = first_only ? std::min<long>(1, ratio.size()) : ratio.size();
   for (long j = 0; j < Cpinv.cols(); ++j) {
-    const double s = j < saturated ? std::clamp(ratio(j), -1.0, 1.0) : ratio(j);
+    const double s = saturated(ratio, j, first_only);
     for (long i = 0; i < Cpinv.rows(); ++i) K(i, j) = Cpinv(i, j) * s;
   }
 }
