@@ -28,6 +28,18 @@ Vec Controller::command(const Vec& x_true, bool* saturated) const {
   return u;
 }
 
+Vec Controller::estimate() const {
+  Vec out;
+  estimate_into(out);
+  return out;
+}
+
+Vec Controller::covariance_diagonal() const {
+  Vec out;
+  covariance_diagonal_into(out);
+  return out;
+}
+
 const Vec& Controller::advance_reference(const Vec& x_ref) {
   x_ref_prev_ = x_ref_;
   x_ref_ = x_ref;
@@ -90,8 +102,6 @@ class FilterLqr final : public Controller {
     advance_reference(x_ref);
     filter_.step(u, z, &prediction_rng_);
   }
-  Vec estimate() const override { return filter_.x(); }
-  Vec covariance_diagonal() const override { return filter_.P().diagonal(); }
   void estimate_into(Vec& out) const override { out = filter_.x(); }
   void covariance_diagonal_into(Vec& out) const override { out = filter_.P().diagonal(); }
   std::unique_ptr<Controller> clone() const override { return std::make_unique<FilterLqr>(*this); }
@@ -152,9 +162,7 @@ class SpikingController final : public Controller {
     if (!full_) u_ext_ = -Kc_ * (estimate() - x_ref_);
   }
 
-  Vec estimate() const override { return scale_.asDiagonal() * network_.decoded().head(n_); }
   void estimate_into(Vec& out) const override { out = scale_.asDiagonal() * network_.decoded().head(n_); }
-  Vec covariance_diagonal() const override { return gain_source_.P().diagonal(); }
   void covariance_diagonal_into(Vec& out) const override { out = gain_source_.P().diagonal(); }
   const SpikeCodingNetwork* network() const override { return &network_; }
   std::unique_ptr<Controller> clone() const override { return std::make_unique<SpikingController>(*this); }

@@ -25,11 +25,12 @@ class Controller {
   // Advance over one step: z = measurement at the end of the step, u = the control
   // applied during it, x_ref = latest desired state, k_next = index of the new step.
   virtual void update(const Vec& z, const Vec& u, const Vec& x_ref, long k_next) = 0;
-  virtual Vec estimate() const = 0;
-  virtual Vec covariance_diagonal() const = 0;
-  // The same into out (the loop's kept buffers: no allocation once out has the size).
-  virtual void estimate_into(Vec& out) const { out = estimate(); }
-  virtual void covariance_diagonal_into(Vec& out) const { out = covariance_diagonal(); }
+  // The estimate and the diagonal of its covariance into out (the loop's kept buffers: no
+  // allocation once out has the size), and as new vectors.
+  virtual void estimate_into(Vec& out) const = 0;
+  virtual void covariance_diagonal_into(Vec& out) const = 0;
+  Vec estimate() const;
+  Vec covariance_diagonal() const;
   // Spiking controllers only.
   virtual const SpikeCodingNetwork* network() const { return nullptr; }
   // Deep copy (FMU get/set state) and byte serialisation of the dynamic state.
