@@ -60,11 +60,7 @@ else:  # before numpy: OpenBLAS sizes its thread pool from the affinity mask
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, HERE)
-_argv, sys.argv = sys.argv, [os.path.join(HERE, "bench_network.py"), "--no-pin"]
-try:  # bench_network parses its command line on import: give it one that does nothing
-    import bench_network as bn  # noqa: E402
-finally:
-    sys.argv = _argv
+import bench_network as bn  # noqa: E402
 
 import snnctrl  # noqa: E402
 

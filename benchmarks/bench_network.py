@@ -35,7 +35,7 @@ SEED = 0
 TARGET_FULL_RUN_S = 0.020
 
 
-def _parse():
+def _parse(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--quick", action="store_true", help="fewer repeats and N up to 10^4 (smoke test)")
     p.add_argument("--cpu", type=int, default=None, help="core to pin to (default: the last allowed one)")
@@ -48,7 +48,7 @@ def _parse():
     p.add_argument("--core-driver", default=os.path.join(ROOT, "build", "bench", "benchmarks", "bench_core"),
                    help="C++ driver for (a) without Python (used when it exists; see README)")
     p.add_argument("--child", nargs=3, metavar=("IMPL", "N", "STEPS"), help=argparse.SUPPRESS)
-    return p.parse_args()
+    return p.parse_args(argv)
 
 
 def _pin(args):
@@ -60,8 +60,11 @@ def _pin(args):
     return {"pinned": True, "cpu": cpu, "allowed_cpus_before": allowed}
 
 
-ARGS = _parse()
-AFFINITY = _pin(ARGS)  # before numpy: OpenBLAS sizes its thread pool from the affinity mask
+# Run as a script: its command line, and the pinning before numpy (OpenBLAS sizes its
+# thread pool from the affinity mask). Imported (bench_floors, bench_peers, readme_rows):
+# the defaults, unpinned; the importer pins itself.
+ARGS = _parse(None if __name__ == "__main__" else ["--no-pin"])
+AFFINITY = _pin(ARGS)
 
 import numpy as np  # noqa: E402
 

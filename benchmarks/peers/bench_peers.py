@@ -70,11 +70,7 @@ sys.path.insert(0, HERE)
 sys.path.insert(0, BENCH)
 import network_spec as ns  # noqa: E402
 
-_argv, sys.argv = sys.argv, [os.path.join(BENCH, "bench_network.py"), "--no-pin"]
-try:  # bench_network parses its command line on import
-    import bench_network as bn  # noqa: E402
-finally:
-    sys.argv = _argv
+import bench_network as bn  # noqa: E402
 
 
 def have(module):
