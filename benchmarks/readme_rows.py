@@ -26,7 +26,12 @@ BASE = snnctrl.load_scenario("rendezvous")
 
 
 def scenario(N=None, steps=None):
-    """The rendezvous preset with N neurons and a horizon of `steps` steps."""
+    """The rendezvous preset with N neurons and a horizon of `steps` steps.
+
+    bench_network.scenario's twin, kept here on purpose: importing bench_network (and
+    with it numpy_reference) adds about 25 MiB to the process, which the peak-RSS row
+    would then carry.
+    """
     overrides = {}
     if N:
         overrides["network.N"] = int(N)
