@@ -170,33 +170,34 @@ TEST(Network, SpikeCapStopsARunawayNetwork) {
 // wherever it sits relative to the vectorised pass (first, middle, last).
 TEST(Network, FirstNonFiniteVoltageFindsTheFirstBadIndex) {
   const std::string level = isa_level();
-  for (const std::string& l : isa_levels())
-  for (Precision p : {Precision::Float64, Precision::Float32}) {
+  for (const std::string& l : isa_levels()) {
     set_isa_level(l);
-    NetworkConfig cfg;
-    cfg.N = 37;
-    cfg.lam = 0.1;
-    cfg.mu = 0.2;
-    cfg.precision = p;
-    const Mat G = Mat::Constant(2, cfg.N, 0.5);
-    const Vec T = spike_thresholds(G, cfg.lam, cfg.mu, cfg.nu, 2.0);
-    SpikeCodingNetwork net(cfg, G, T, 0.01, 1);
-    SpikeCodingNetwork::State st = net.save();
-    st.V.setConstant(0.25);
-    net.restore(st);
-    EXPECT_EQ(net.first_non_finite_voltage(), -1);
-    const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
-    for (long k : {0L, 17L, 36L})
-      for (double bad : {inf, -inf, nan}) {
-        SpikeCodingNetwork::State s2 = st;
-        s2.V(k) = bad;
-        if (k < 36) s2.V(36) = nan;  // a later bad value must not be reported first
-        net.restore(s2);
-        EXPECT_EQ(net.first_non_finite_voltage(), k) << l << " precision " << static_cast<int>(p) << " value " << bad;
-      }
-    st.V.setConstant(3e38);  // large but finite in both precisions
-    net.restore(st);
-    EXPECT_EQ(net.first_non_finite_voltage(), -1) << l;
+    for (Precision p : {Precision::Float64, Precision::Float32}) {
+      NetworkConfig cfg;
+      cfg.N = 37;
+      cfg.lam = 0.1;
+      cfg.mu = 0.2;
+      cfg.precision = p;
+      const Mat G = Mat::Constant(2, cfg.N, 0.5);
+      const Vec T = spike_thresholds(G, cfg.lam, cfg.mu, cfg.nu, 2.0);
+      SpikeCodingNetwork net(cfg, G, T, 0.01, 1);
+      SpikeCodingNetwork::State st = net.save();
+      st.V.setConstant(0.25);
+      net.restore(st);
+      EXPECT_EQ(net.first_non_finite_voltage(), -1);
+      const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+      for (long k : {0L, 17L, 36L})
+        for (double bad : {inf, -inf, nan}) {
+          SpikeCodingNetwork::State s2 = st;
+          s2.V(k) = bad;
+          if (k < 36) s2.V(36) = nan;  // a later bad value must not be reported first
+          net.restore(s2);
+          EXPECT_EQ(net.first_non_finite_voltage(), k) << l << " precision " << static_cast<int>(p) << " value " << bad;
+        }
+      st.V.setConstant(3e38);  // large but finite in both precisions
+      net.restore(st);
+      EXPECT_EQ(net.first_non_finite_voltage(), -1) << l;
+    }
   }
   set_isa_level(level);
 }
