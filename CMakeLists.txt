@@ -21,7 +21,8 @@ add_library(snnctrl_core STATIC
   cpp/src/scenario_build.cpp cpp/src/plant.cpp cpp/src/filters.cpp
   cpp/src/network.cpp cpp/src/methods.cpp cpp/src/controllers.cpp cpp/src/closed_loop.cpp
   cpp/src/loop_rules.cpp cpp/src/orbit.cpp cpp/src/network_scale.cpp
-  cpp/src/network_kernels.cpp cpp/src/network_kernels_baseline.cpp cpp/src/network_kernels_avx2.cpp)
+  cpp/src/network_kernels.cpp cpp/src/network_kernels_baseline.cpp cpp/src/network_kernels_avx2.cpp
+  cpp/src/network_deferred.cpp)
 # The normal generator's block kernels (scalar, AVX2 chosen at run time: rng.cpp).
 target_sources(snnctrl_core PRIVATE cpp/src/normal_kernels.cpp)
 # The published code's network step (spike_mode = "paper-code").
@@ -32,7 +33,7 @@ target_compile_options(snnctrl_core PRIVATE -Wall -Wextra)
 # The network kernels, one file per instruction-set level, chosen at run time
 # (network_kernels.hpp). No FMA contraction: every level rounds the same.
 set_source_files_properties(cpp/src/network_kernels_baseline.cpp cpp/src/network_kernels_avx2.cpp
-  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-Wno-psabi" SKIP_UNITY_BUILD_INCLUSION ON)
+  cpp/src/network_deferred.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-Wno-psabi" SKIP_UNITY_BUILD_INCLUSION ON)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   set_source_files_properties(cpp/src/network_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-Wno-psabi;-mavx2")
 endif()

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 namespace snnctrl {
 
@@ -50,9 +51,11 @@ long step_kernel(const kernels::KernelSet& k, const kernels::Panel<float>& p, co
 }
 
 // The fused step pass at precision S: V = V ea + G^T w [+ rate_gain r] [+ noise_gain noise], r = r el.
+// (float64 with deferred spikes: their pass, the pending spikes applied first.)
 template <class S>
 long impulse_step_pass(const kernels::KernelSet& k, const std::vector<S>& panel, int m, S* V, const S* T, Vec& r,
-                       const S* w, double ea, double el, double rate_gain, const double* noise, double noise_gain) {
+                       const S* w, double ea, double el, double rate_gain, const double* noise, double noise_gain,
+                       DeferredSpikes* deferred = nullptr) {
   kernels::StepPass<S> a;
   a.V = V;
   a.r = r.data();
@@ -64,7 +67,10 @@ long impulse_step_pass(const kernels::KernelSet& k, const std::vector<S>& panel,
   a.rate_gain = rate_gain;
   a.noise_gain = noise_gain;
   a.rate_decay = el;
-  return step_kernel(k, kernels::Panel<S>{panel.data(), static_cast<long>(r.size()), m}, a);
+  const kernels::Panel<S> p{panel.data(), static_cast<long>(r.size()), m};
+  if constexpr (std::is_same_v<S, double>)
+    if (deferred) return deferred->pass(k, p, a, true);
+  return step_kernel(k, p, a);
 }
 
 }  // namespace
@@ -94,8 +100,10 @@ SpikeCodingNetwork::SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thre
   // Large float64 networks stream memory every pass: there Eigen's column-major products
   // over G^T (12 column streams) ran faster than the fused panel passes (docs/performance.md),
   // with the same sums in the same order, so the same bits.
-  column_major_ = cfg_.spike_mode == SpikeMode::Impulse && !cfg_.dense_reference &&
-                  cfg_.precision != Precision::Float32 && N >= column_major_min_neurons();
+  const bool panel_f64 = cfg_.spike_mode == SpikeMode::Impulse && !cfg_.dense_reference &&
+                         cfg_.precision != Precision::Float32;
+  deferred_ = panel_f64 && N >= deferred_min_neurons();
+  column_major_ = panel_f64 && !deferred_ && N >= column_major_min_neurons();
   if (cfg_.spike_mode == SpikeMode::PaperCode || column_major_) Gt_ = G_.transpose();
   kernels_ = &kernels::active_kernels();
   if (cfg_.spike_mode == SpikeMode::Impulse && !cfg_.dense_reference) {
@@ -106,7 +114,10 @@ SpikeCodingNetwork::SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thre
       g32_.resize(G_.rows());
     } else if (!column_major_) {
       panel64_ = decoder_panel<double>(G_);
-      if (N <= gram_max_neurons()) gram_slot_.assign(N, -1);  // gram_ itself at the first spike
+      if (deferred_)
+        spikes_deferred_ = DeferredSpikes(G_, T_, reset_self_);
+      else if (N <= gram_max_neurons())
+        gram_slot_.assign(N, -1);  // gram_ itself at the first spike
     }
   }
   update_effective_thresholds();
@@ -127,6 +138,11 @@ void SpikeCodingNetwork::update_effective_thresholds() {
 }
 
 Vec SpikeCodingNetwork::V() const {
+  if (deferred_ && spikes_deferred_.has_pending()) {
+    Vec out(V_.size());
+    for (long j = 0; j < out.size(); ++j) out(j) = spikes_deferred_.settled(G_, V_.data(), j);
+    return out;
+  }
   if (!float32()) return V_;
   Vec out(V_.size());
   for (long i = 0; i < out.size(); ++i) out(i) = V32_[i];
@@ -135,6 +151,11 @@ Vec SpikeCodingNetwork::V() const {
 
 
 long SpikeCodingNetwork::first_non_finite_voltage() const {
+  if (deferred_ && spikes_deferred_.has_pending()) {
+    if (spikes_deferred_.settled_finite()) return -1;
+    const Vec v = V();
+    return kernels_->first_non_finite_f64(v.data(), v.size());
+  }
   return float32() ? kernels_->first_non_finite_f32(V32_.data(), static_cast<long>(V32_.size()))
                    : kernels_->first_non_finite_f64(V_.data(), V_.size());
 }
@@ -225,8 +246,9 @@ long SpikeCodingNetwork::fire_and_find_next(long i) {
     a.g = g32_.data();
     return kernels_->spike_f32(kernels::Panel<float>{panel32_.data(), N, m}, a);
   }
-  V_(i) -= reset_self_;
   const kernels::Panel<double> panel{panel64_.data(), N, m};
+  if (deferred_) return spikes_deferred_.fire(*kernels_, panel, G_, i, V_.data(), T_eff_.data());
+  V_(i) -= reset_self_;
   if (!gram_slot_.empty()) {
     // Columns in the order of first spikes (only those are ever touched: 239 of 350 in
     // the rendezvous run), the room for all reserved once, so no column moves.
@@ -273,7 +295,7 @@ long SpikeCodingNetwork::integrate_impulse_step(const Drive& d, double ea, doubl
                              noise, noise_gain);
   }
   return impulse_step_pass(*kernels_, panel64_, m, V_.data(), T_eff_.data(), r_, w_.data(), ea, el, rate_gain, noise,
-                           noise_gain);
+                           noise_gain, deferred_ ? &spikes_deferred_ : nullptr);
 }
 
 namespace {
@@ -282,6 +304,13 @@ std::atomic<long> g_column_major_min_neurons{65536};
 
 long column_major_min_neurons() { return g_column_major_min_neurons.load(); }
 void set_column_major_min_neurons(long n) { g_column_major_min_neurons.store(n); }
+
+namespace {
+std::atomic<long> g_deferred_min_neurons{65536};
+}  // namespace
+
+long deferred_min_neurons() { return g_deferred_min_neurons.load(); }
+void set_deferred_min_neurons(long n) { g_deferred_min_neurons.store(n); }
 
 namespace {
 std::atomic<long> g_gram_max_neurons{1024};
@@ -319,6 +348,7 @@ void SpikeCodingNetwork::restore(const State& s) {
   n_active_ = 0;
   for (char a : active_) n_active_ += a;
   rng_.set_state(s.rng);
+  spikes_deferred_.forget();  // s.V is settled
   if (float32())
     for (long i = 0; i < V_.size(); ++i) V32_[i] = static_cast<float>(V_(i));  // exact: saved from floats
   update_effective_thresholds();

@@ -122,26 +122,41 @@ inline void weighted_rows(const S* panel, int m, const S* w, int p0, typename La
   }
 }
 
+// The step's terms after the decoder sum c, per lane, as step_block and deferred_block do
+// them: V = V decay; V = V + c; [+ rate term]; [+ noise term]. The pass's scalars are kept
+// as locals: read through the pass, they were loaded again after every store to V (which,
+// for the compiler, might alias them).
+template <class S>
+struct StepTerms {
+  typedef typename Lanes<S>::V V;
+  S decay;
+  double rate_gain, noise_gain, rate_decay;
+  bool use_rate_gain;
+  explicit StepTerms(const StepPass<S>& a)
+      : decay(a.decay), rate_gain(a.rate_gain), noise_gain(a.noise_gain), rate_decay(a.rate_decay),
+        use_rate_gain(a.use_rate_gain) {}
+  V apply(V v, V c, const Block<S>& b, long o) const {
+    v = v * decay;
+    v = v + c;
+    if (use_rate_gain) v = v + scaled_f64(b.r + o, rate_gain, v);
+    if (b.noise) v = v + scaled_f64(b.noise + o, noise_gain, v);
+    return v;
+  }
+};
+
 template <class S>
 inline void step_block(const Block<S>& b, int m, const StepPass<S>& a, ArgMax<S>& am) {
   typedef typename Lanes<S>::V V;
-  // The pass's scalars as locals: read through `a`, they were loaded again after every
-  // store to V (which, for the compiler, might alias them).
-  const S decay = a.decay;
-  const double rate_gain = a.rate_gain, noise_gain = a.noise_gain, rate_decay = a.rate_decay;
-  const bool use_rate_gain = a.use_rate_gain;
+  const StepTerms<S> terms(a);
   for (int p0 = 0; p0 < kParts<S>; p0 += kChunk<S>) {
     V c[kChunk<S>];
     weighted_rows(b.panel, m, a.w, p0, c);
     for (int p = 0; p < kChunk<S>; ++p) {
       const long o = static_cast<long>(p0 + p) * kWidth<S>;
-      V v = load<V>(b.V + o) * decay;
-      v = v + c[p];
-      if (use_rate_gain) v = v + scaled_f64(b.r + o, rate_gain, v);
-      if (b.noise) v = v + scaled_f64(b.noise + o, noise_gain, v);
+      const V v = terms.apply(load<V>(b.V + o), c[p], b, o);
       const V t = load<V>(b.T + o);  // loads before the stores: no 4 KiB aliasing stalls
       store(b.V + o, v);
-      scale_f64<S>(b.r + o, rate_decay);
+      scale_f64<S>(b.r + o, terms.rate_decay);
       am.add(v - t, b.first + o);
     }
   }
@@ -270,6 +285,165 @@ long spike_gram(const GramSpikePass& a) {
     if (margin > best_margin) best_margin = margin, best = i;
   }
   return best;
+}
+
+// The deferred pass (network_kernels.hpp): per chunk of parts, the pending spikes in order
+// (the spiker's reset, then its column's sum, exactly the eager spike pass's operations),
+// then the step's terms; margins also stored as floats in the block's bound head.
+struct DeferredStats {
+  typedef Lanes<double>::V V;
+  typedef Lanes<double>::I I;
+  V abs_max = V{};
+  I nan = I{};
+  void add(V v) {
+    const V a = v < 0 ? -v : v;
+    abs_max = a > abs_max ? a : abs_max;  // NaN: not counted here, but in `nan`
+    nan |= v != v;
+  }
+};
+
+template <bool kStep>
+inline void deferred_block(const Block<double>& b, int m, const DeferredPass& a, const StepTerms<double>& terms,
+                           ArgMax<double>& am, DeferredStats& st) {
+  typedef Lanes<double>::V V;
+  typedef Lanes<double>::I I;
+  constexpr int W = kWidth<double>, C = kChunk<double>;
+  float* margins = reinterpret_cast<float*>(a.bound + (b.first / kLanes) * bound_block_bytes(m));
+  const V reset = V{} + a.reset;
+  const I iota = ArgMax<double>::make_iota();
+  for (int p0 = 0; p0 < kParts<double>; p0 += C) {
+    V v[C];
+    for (int p = 0; p < C; ++p) v[p] = load<V>(b.V + (p0 + p) * W);
+    for (int t = 0; t < a.p; ++t) {
+      V c[C];
+      weighted_rows(b.panel, m, a.pending + static_cast<long>(t) * m, p0, c);
+      const I spiker = I{} + (a.pending_neuron[t] - b.first - static_cast<std::int64_t>(p0) * W);
+      for (int p = 0; p < C; ++p) {
+        const V r = (iota + static_cast<std::int64_t>(p) * W) == spiker ? reset : V{};
+        v[p] = (v[p] - r) - c[p];
+      }
+    }
+    V c[C];
+    if (kStep) weighted_rows(b.panel, m, a.step.w, p0, c);
+    for (int p = 0; p < C; ++p) {
+      const long o = static_cast<long>(p0 + p) * W;
+      const V x = kStep ? terms.apply(v[p], c[p], b, o) : v[p];
+      const V t = load<V>(b.T + o);
+      store(b.V + o, x);
+      if (kStep) scale_f64<double>(b.r + o, terms.rate_decay);
+      const V margin = x - t;
+      am.add(margin, b.first + o);
+      for (int l = 0; l < W; ++l) margins[o + l] = static_cast<float>(margin[l]);
+      st.add(x);
+    }
+  }
+}
+
+template <bool kStep>
+struct DeferredOp {
+  const DeferredPass& a;
+  int m;
+  StepTerms<double> terms;
+  DeferredStats* st;
+  void run(const Block<double>& b, ArgMax<double>& am) const { deferred_block<kStep>(b, m, a, terms, am, *st); }
+};
+
+template <bool kStep>
+long deferred_pass_of(const Panel<double>& p, const DeferredPass& a) {
+  DeferredStats st;
+  const StepPass<double>& s = a.step;
+  const long best = over_panel(p, s.V, s.T, kStep ? s.r : nullptr, kStep ? s.noise : nullptr,
+                               DeferredOp<kStep>{a, p.m, StepTerms<double>(s), &st});
+  double mx = 0;
+  bool nan = false;
+  for (int l = 0; l < kWidth<double>; ++l) {
+    mx = st.abs_max[l] > mx ? st.abs_max[l] : mx;
+    nan = nan || st.nan[l] != 0;
+  }
+  *a.abs_max = mx;
+  *a.any_nan = nan;
+  return best;
+}
+
+long deferred_pass(const Panel<double>& p, const DeferredPass& a) {
+  return a.with_step ? deferred_pass_of<true>(p, a) : deferred_pass_of<false>(p, a);
+}
+
+// kWidth<float> int8 codes as floats. GCC splits the generic conversion of a 4- or 8-byte
+// vector into scalar conversions, so AVX2 gets its two instructions by name.
+inline Lanes<float>::V codes_as_floats(const std::int8_t* q) {
+#if defined(__AVX2__)
+  return reinterpret_cast<Lanes<float>::V>(
+      _mm256_cvtepi32_ps(_mm256_cvtepi8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(q)))));
+#else
+  Lanes<float>::V out;
+  for (int l = 0; l < kWidth<float>; ++l) out[l] = q[l];
+  return out;
+#endif
+}
+
+// bound_search (network_kernels.hpp), in float lanes; the lists kept short by tau.
+bool bound_search(BoundSearch& a) {
+  typedef Lanes<float>::V F;
+  constexpr int W = kWidth<float>, P = kLanes / W;
+  const long blocks = (a.N + kLanes - 1) / kLanes, bytes = bound_block_bytes(a.m);
+  const float scale_slack = a.scale_slack, rel = a.rel_slack, abs_slack = a.abs_slack;
+  const float* s = a.s;
+  const int m = a.m;
+  float tau = 0;
+  long count = 0;
+  bool full = false;
+  auto run = [&](long blk) {
+    const unsigned char* base = a.bound + blk * bytes;
+    const float* M = reinterpret_cast<const float*>(base);
+    const float* scale = M + kLanes;
+    const std::int8_t* q = reinterpret_cast<const std::int8_t*>(base + kBoundHead);
+    F d[P];
+    for (int p = 0; p < P; ++p) d[p] = F{};
+    for (int j = 0; j < m; ++j) {
+      const float sj = s[j];
+      for (int p = 0; p < P; ++p) d[p] = d[p] + codes_as_floats(q + j * kLanes + p * W) * sj;
+    }
+    F U[P], hi = F{} - __builtin_inff(), lo = hi;
+    for (int p = 0; p < P; ++p) {
+      const F mk = load<F>(M + p * W), sk = load<F>(scale + p * W);
+      const F ak = sk * d[p], diff = mk - ak;
+      const F slack = sk * scale_slack + rel * ((mk < 0 ? -mk : mk) + (ak < 0 ? -ak : ak)) + abs_slack;
+      U[p] = diff + slack;
+      const F L = diff - slack;
+      hi = U[p] > hi ? U[p] : hi;
+      lo = L > lo ? L : lo;
+    }
+    float h = hi[0], l = lo[0];
+    for (int k = 1; k < W; ++k) h = hi[k] > h ? hi[k] : h, l = lo[k] > l ? lo[k] : l;
+    if (h > 0 && h >= tau) {
+      for (int p = 0; p < P; ++p)
+        for (int k = 0; k < W; ++k) {
+          const float u = U[p][k];
+          if (!(u > 0 && u >= tau)) continue;
+          if (count == a.cap) {  // keep those still at or above tau
+            long kept = 0;
+            for (long i = 0; i < count; ++i)
+              if (a.upper[i] >= tau) a.listed[kept] = a.listed[i], a.upper[kept++] = a.upper[i];
+            count = kept;
+            if (count == a.cap) {
+              full = true;
+              return;
+            }
+          }
+          a.listed[count] = blk * kLanes + p * W + k;
+          a.upper[count++] = u;
+        }
+    }
+    if (l > tau) tau = l;
+  };
+  // kSegments interleaved runs of blocks, as over_panel (one stream leaves bandwidth unused).
+  const long per = blocks / kSegments;
+  for (long b = 0; b < per && !full; ++b)
+    for (long g = 0; g < kSegments && !full; ++g) run(g * per + b);
+  for (long b = kSegments * per; b < blocks && !full; ++b) run(b);
+  a.count = count;
+  return !full;
 }
 
 // The paper-code RK4 passes (network_kernels.hpp) on a neuron group of type T: one
@@ -413,5 +587,6 @@ long first_non_finite(const S* v, long n) {
 
 extern const KernelSet kKernels;  // external linkage: network_kernels.cpp picks it
 const KernelSet kKernels = {kLevelName, &paper_voltages, &paper_rates, &gemv_add, &step_pass<double>, &spike_pass<double>, &step_pass<float>,
-                            &spike_pass<float>, &gram_column, &spike_gram, &first_non_finite<std::uint64_t, double>,
+                            &spike_pass<float>, &gram_column, &spike_gram, &deferred_pass, &bound_search,
+                            &first_non_finite<std::uint64_t, double>,
                             &first_non_finite<std::uint32_t, float>};

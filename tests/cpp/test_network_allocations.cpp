@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <utility>
 
 #include "snnctrl/network.hpp"
 
@@ -29,10 +30,12 @@ extern "C" void* malloc(std::size_t n) {
 using namespace snnctrl;
 
 TEST(NetworkAllocations, ImpulseStepsAllocateNothing) {
-  const long saved = column_major_min_neurons();
-  for (long column_major_from : {1L << 40, 0L})  // the panel kernels, then the column-major path
+  const long saved = column_major_min_neurons(), saved_deferred = deferred_min_neurons();
+  // The panel kernels, the column-major path, deferred spikes.
+  for (auto path : {std::pair<long, long>{1L << 40, 1L << 40}, {0L, 1L << 40}, {1L << 40, 0L}})
   for (Precision precision : {Precision::Float64, Precision::Float32}) {
-    set_column_major_min_neurons(column_major_from);
+    set_column_major_min_neurons(path.first);
+    set_deferred_min_neurons(path.second);
     NetworkConfig cfg;
     cfg.N = 203;  // not a multiple of the kernels' block
     cfg.voltage_noise = 0.002;
@@ -53,5 +56,6 @@ TEST(NetworkAllocations, ImpulseStepsAllocateNothing) {
     EXPECT_GT(spikes, 0);  // the loop really ran the spike passes
   }
   set_column_major_min_neurons(saved);
+  set_deferred_min_neurons(saved_deferred);
 }
 #endif

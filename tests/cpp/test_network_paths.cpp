@@ -1,9 +1,11 @@
-// The three float64 paths of an impulse network against each other: the fused panel
+// The four float64 paths of an impulse network against each other: the fused panel
 // kernels, the panel kernels with stored Gram columns for the spikes (small networks,
-// gram_max_neurons) and the column-major path of large networks (Eigen products over G^T,
-// column_major_min_neurons): the same trajectory, estimates, commands and spikes, bit for
-// bit, at every instruction-set level, through silencing, an outlier burst and the spike
-// cap. float32 networks keep the panel (checked unchanged too).
+// gram_max_neurons), the column-major path (Eigen products over G^T,
+// column_major_min_neurons) and deferred spikes (the largest networks,
+// deferred_min_neurons): the same trajectory, estimates, commands and spikes, bit for
+// bit, at every instruction-set level, through silencing, an outlier burst (hundreds of
+// spikes a step: deferred spikes flush) and the spike cap. float32 networks keep the panel
+// (checked unchanged too).
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -20,21 +22,27 @@
 namespace snnctrl {
 namespace {
 
-// The paths as (column_major_min_neurons, gram_max_neurons): panel kernels alone, panel
-// kernels with Gram columns, column-major.
-const std::pair<long, long> kPaths[] = {{1L << 40, 0L}, {1L << 40, 1L << 40}, {0L, 0L}};
+// The paths as the three switches networks read when built.
+struct Path {
+  long column_major_min, gram_max, deferred_min;
+};
+constexpr long kNever = 1L << 40;
+// Panel kernels alone, panel kernels with Gram columns, column-major, deferred spikes.
+const Path kPaths[] = {{kNever, 0, kNever}, {kNever, kNever, kNever}, {0, 0, kNever}, {kNever, 0, 0}};
 
-// Sets a path for the lifetime of the object (networks read the switches when built).
+// Sets a path for the lifetime of the object.
 struct UsePath {
-  explicit UsePath(std::pair<long, long> p) {
-    set_column_major_min_neurons(p.first);
-    set_gram_max_neurons(p.second);
+  explicit UsePath(const Path& p) {
+    set_column_major_min_neurons(p.column_major_min);
+    set_gram_max_neurons(p.gram_max);
+    set_deferred_min_neurons(p.deferred_min);
   }
   ~UsePath() {
-    set_column_major_min_neurons(column_major_);
-    set_gram_max_neurons(gram_);
+    set_column_major_min_neurons(saved_.column_major_min);
+    set_gram_max_neurons(saved_.gram_max);
+    set_deferred_min_neurons(saved_.deferred_min);
   }
-  long column_major_ = column_major_min_neurons(), gram_ = gram_max_neurons();
+  Path saved_{column_major_min_neurons(), gram_max_neurons(), deferred_min_neurons()};
 };
 
 // Runs s on every path at every instruction-set level this CPU has.

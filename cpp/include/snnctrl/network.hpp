@@ -6,6 +6,7 @@
 #pragma once
 #include <vector>
 
+#include "snnctrl/network_deferred.hpp"
 #include "snnctrl/network_kernels.hpp"
 #include "snnctrl/lane_rng.hpp"
 #include "snnctrl/state_buffer.hpp"
@@ -40,6 +41,14 @@ Vec spike_thresholds(const Mat& G, double lam, double mu, double nu, double divi
 // tests and benchmarks move it.
 long column_major_min_neurons();
 void set_column_major_min_neurons(long n);
+
+// Impulse-mode float64 networks built from now on with at least this many neurons defer
+// their spikes (network_deferred.hpp): a spike costs a pass over a 20-byte-a-neuron bound
+// panel instead of the 12 x N decoder, and the next pass over the decoder applies it, the
+// same bits. Takes precedence over the column-major path. Default 65536; tests and
+// benchmarks move it.
+long deferred_min_neurons();
+void set_deferred_min_neurons(long n);
 
 // Impulse-mode float64 networks on the panel kernels with at most this many neurons keep
 // each spiking neuron's Gram column G^T g_i (N doubles, computed at its first spike, in
@@ -116,6 +125,8 @@ class SpikeCodingNetwork {
   Mat G_;
   Mat Gt_;  // paper-code and the column-major path: G^T column-major
   bool column_major_ = false;  // large float64 impulse networks (column_major_min_neurons)
+  bool deferred_ = false;      // larger ones (deferred_min_neurons): spikes_deferred_ holds their state
+  DeferredSpikes spikes_deferred_;
   Vec T_;
   // Impulse mode's hot loop (network_kernels.hpp): G in blocks of kernels::kLanes neurons,
   // thresholds with +inf for silenced neurons, in the precision of the voltages.

@@ -97,6 +97,53 @@ struct GramSpikePass {
   long N = 0;
 };
 
+// Deferred spikes (large float64 networks, network_deferred.cpp). A spike is not taken off
+// the voltages at once: the columns of a step's spikes wait as `pending` and the next pass
+// over the panel applies them, per lane in spike order exactly as the eager spike passes
+// would (V_k = V_k - reset [k the spiking neuron only], V_k = V_k - sum_j G_jk g_j), so the
+// same bits. Between passes the next spiker is found by bound_search over the bound panel.
+//
+// Bound panel: per block of kLanes neurons, kBoundHead floats of margins (V - T as float,
+// written by every deferred pass), kLanes floats of scales s_k and m x kLanes int8 codes
+// q_jk, row after row, with |G_jk - s_k q_jk| <= s_k / 2 (rounding).
+constexpr int kBoundHead = 2 * kLanes * 4;  // bytes: the margins and the scales
+inline long bound_block_bytes(int m) { return kBoundHead + static_cast<long>(m) * kLanes; }
+
+// One deferred pass: the pending spikes applied, then (with_step) the step's terms as in
+// StepPass; margins written to the bound panel; returns the arg-max as the step pass does.
+// abs_max gets the largest |V| after the pass, any_nan whether some V is NaN.
+struct DeferredPass {
+  StepPass<double> step;  // only V, r, T, noise and the terms when with_step; V and T always
+  bool with_step = false;
+  const double* pending = nullptr;              // p columns of m values, in spike order
+  const std::int64_t* pending_neuron = nullptr;  // p
+  int p = 0;
+  double reset = 0;
+  unsigned char* bound = nullptr;
+  double* abs_max = nullptr;
+  bool* any_nan = nullptr;
+};
+
+// Every neuron whose margin after the pending spikes may be the largest one > 0, from the
+// bound panel alone: with A_k = s_k (q_k . s) in float (s: the pending columns' sum, as
+// float), slack S_k = s_k scale_slack + rel_slack (|M_k| + |A_k|) + abs_slack chosen by
+// the caller so that |exact margin - (M_k - A_k)| <= S_k, neuron k is listed when
+// U_k = M_k - A_k + S_k > 0 and U_k >= tau, tau the largest lower bound M - A - S seen so
+// far (from 0). Every neuron not listed is then strictly below the largest exact margin
+// among the listed ones, or not above threshold. Returns false when more than cap neurons
+// stay listed (the caller then applies the pending spikes eagerly).
+struct BoundSearch {
+  const unsigned char* bound = nullptr;
+  long N = 0;
+  int m = 0;
+  const float* s = nullptr;  // m
+  float scale_slack = 0, rel_slack = 0, abs_slack = 0;
+  long* listed = nullptr;   // cap entries
+  float* upper = nullptr;   // cap entries: U of each listed neuron
+  long cap = 0;
+  long count = 0;  // out
+};
+
 // first_non_finite: the index of the first inf or NaN of v[0 .. n-1], or -1 (the per-step
 // divergence check, network.cpp).
 struct KernelSet {
@@ -110,6 +157,8 @@ struct KernelSet {
   long (*spike_f32)(const Panel<float>&, const SpikePass<float>&);
   void (*gram_column_f64)(const Panel<double>&, const double* g, double* out);
   long (*spike_gram_f64)(const GramSpikePass&);
+  long (*deferred_f64)(const Panel<double>&, const DeferredPass&);
+  bool (*bound_search)(BoundSearch&);
   long (*first_non_finite_f64)(const double* v, long n);
   long (*first_non_finite_f32)(const float* v, long n);
 };
