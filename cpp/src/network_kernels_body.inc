@@ -185,19 +185,19 @@ inline void spike_block(const Block<S>& b, int m, const SpikePass<S>& a, ArgMax<
 // T = +inf), so every neuron goes through the same lane code.
 constexpr long kSegments = 4;
 
-template <class S, class Op>
+template <class S, class Op, long kStreams = kSegments>
 long over_panel(const Panel<S>& p, S* V, const S* T, double* r, const double* noise, const Op& op) {
   const long full = p.N / kLanes, stride = static_cast<long>(p.m) * kLanes;
   auto at = [&](long b) {
     const long k = b * kLanes;
     return Block<S>{p.data + b * stride, V + k, T + k, r ? r + k : nullptr, noise ? noise + k : nullptr, k};
   };
-  ArgMax<S> am[kSegments];
-  const long per = full / kSegments;
+  ArgMax<S> am[kStreams];
+  const long per = full / kStreams;
   for (long b = 0; b < per; ++b)
-    for (long g = 0; g < kSegments; ++g) op.run(at(g * per + b), am[g]);
-  ArgMax<S>& last = am[kSegments - 1];
-  for (long b = kSegments * per; b < full; ++b) op.run(at(b), last);
+    for (long g = 0; g < kStreams; ++g) op.run(at(g * per + b), am[g]);
+  ArgMax<S>& last = am[kStreams - 1];
+  for (long b = kStreams * per; b < full; ++b) op.run(at(b), last);
   const long k = full * kLanes, rest = p.N - k;
   if (rest > 0) {
     // Block copies (memcpy: this runs every pass, and N = 350 has 30 neurons here).
@@ -213,7 +213,7 @@ long over_panel(const Panel<S>& p, S* V, const S* T, double* r, const double* no
     std::memcpy(V + k, Vt, bytes);
     if (r) std::memcpy(r + k, rt, bytes_d);
   }
-  for (long g = 1; g < kSegments; ++g) am[0].merge(am[g]);
+  for (long g = 1; g < kStreams; ++g) am[0].merge(am[g]);
   return am[0].result();
 }
 
@@ -352,7 +352,9 @@ template <bool kStep>
 long deferred_pass_of(const Panel<double>& p, const DeferredPass& a) {
   DeferredStats st;
   const StepPass<double>& s = a.step;
-  const long best = over_panel(p, s.V, s.T, kStep ? s.r : nullptr, kStep ? s.noise : nullptr,
+  // One stream, not kSegments: with the pending spikes' arithmetic between the loads,
+  // four interleaved streams ran 1.15-1.2x slower at N = 10^6 (docs/performance.md).
+  const long best = over_panel<double, DeferredOp<kStep>, 1>(p, s.V, s.T, kStep ? s.r : nullptr, kStep ? s.noise : nullptr,
                                DeferredOp<kStep>{a, p.m, StepTerms<double>(s), &st});
   double mx = 0;
   bool nan = false;
