@@ -6,7 +6,6 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
-#include <type_traits>
 
 namespace snnctrl {
 
@@ -55,7 +54,7 @@ long step_kernel(const kernels::KernelSet& k, const kernels::Panel<float>& p, co
 template <class S>
 long impulse_step_pass(const kernels::KernelSet& k, const std::vector<S>& panel, int m, S* V, const S* T, Vec& r,
                        const S* w, double ea, double el, double rate_gain, const double* noise, double noise_gain,
-                       DeferredSpikes* deferred = nullptr) {
+                       DeferredSpikes<S>* deferred = nullptr) {
   kernels::StepPass<S> a;
   a.V = V;
   a.r = r.data();
@@ -68,9 +67,7 @@ long impulse_step_pass(const kernels::KernelSet& k, const std::vector<S>& panel,
   a.noise_gain = noise_gain;
   a.rate_decay = el;
   const kernels::Panel<S> p{panel.data(), static_cast<long>(r.size()), m};
-  if constexpr (std::is_same_v<S, double>)
-    if (deferred) return deferred->pass(k, p, a, true);
-  return step_kernel(k, p, a);
+  return deferred ? deferred->pass(k, p, a, true) : step_kernel(k, p, a);
 }
 
 }  // namespace
@@ -100,22 +97,22 @@ SpikeCodingNetwork::SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thre
   // Large float64 networks stream memory every pass: there Eigen's column-major products
   // over G^T (12 column streams) ran faster than the fused panel passes (docs/performance.md),
   // with the same sums in the same order, so the same bits.
-  const bool panel_f64 = cfg_.spike_mode == SpikeMode::Impulse && !cfg_.dense_reference &&
-                         cfg_.precision != Precision::Float32;
-  deferred_ = panel_f64 && N >= deferred_min_neurons();
-  column_major_ = panel_f64 && !deferred_ && N >= column_major_min_neurons();
+  const bool panel = cfg_.spike_mode == SpikeMode::Impulse && !cfg_.dense_reference;
+  deferred_ = panel && N >= deferred_min_neurons();
+  column_major_ = panel && !deferred_ && cfg_.precision != Precision::Float32 && N >= column_major_min_neurons();
   if (cfg_.spike_mode == SpikeMode::PaperCode || column_major_) Gt_ = G_.transpose();
   kernels_ = &kernels::active_kernels();
   if (cfg_.spike_mode == SpikeMode::Impulse && !cfg_.dense_reference) {
     if (cfg_.precision == Precision::Float32) {
       panel32_ = decoder_panel<float>(G_);
+      if (deferred_) deferred32_ = DeferredSpikes<float>(G_, T_, static_cast<float>(reset_self_));
       V32_.assign(N, 0.0f);
       w32_.resize(G_.rows());
       g32_.resize(G_.rows());
     } else if (!column_major_) {
       panel64_ = decoder_panel<double>(G_);
       if (deferred_)
-        spikes_deferred_ = DeferredSpikes(G_, T_, reset_self_);
+        deferred64_ = DeferredSpikes<double>(G_, T_, reset_self_);
       else if (N <= gram_max_neurons())
         gram_slot_.assign(N, -1);  // gram_ itself at the first spike
     }
@@ -137,10 +134,22 @@ void SpikeCodingNetwork::update_effective_thresholds() {
   }
 }
 
+bool SpikeCodingNetwork::spikes_pending() const {
+  return deferred_ && (float32() ? deferred32_.has_pending() : deferred64_.has_pending());
+}
+
 Vec SpikeCodingNetwork::V() const {
-  if (deferred_ && spikes_deferred_.has_pending()) {
-    Vec out(V_.size());
-    for (long j = 0; j < out.size(); ++j) out(j) = spikes_deferred_.settled(G_, V_.data(), j);
+  const long N = V_.size();
+  const int m = static_cast<int>(G_.rows());
+  if (spikes_pending()) {
+    Vec out(N);
+    if (float32()) {
+      const kernels::Panel<float> p{panel32_.data(), N, m};
+      for (long j = 0; j < N; ++j) out(j) = deferred32_.settled(p, V32_.data(), j);
+    } else {
+      const kernels::Panel<double> p{panel64_.data(), N, m};
+      for (long j = 0; j < N; ++j) out(j) = deferred64_.settled(p, V_.data(), j);
+    }
     return out;
   }
   if (!float32()) return V_;
@@ -151,8 +160,8 @@ Vec SpikeCodingNetwork::V() const {
 
 
 long SpikeCodingNetwork::first_non_finite_voltage() const {
-  if (deferred_ && spikes_deferred_.has_pending()) {
-    if (spikes_deferred_.settled_finite()) return -1;
+  if (spikes_pending()) {
+    if (float32() ? deferred32_.settled_finite() : deferred64_.settled_finite()) return -1;
     const Vec v = V();
     return kernels_->first_non_finite_f64(v.data(), v.size());
   }
@@ -238,8 +247,11 @@ long SpikeCodingNetwork::fire_and_find_next(long i) {
   const long N = V_.size(), L = kernels::kLanes;
   const int m = static_cast<int>(G_.rows());
   if (float32()) {
-    V32_[i] -= static_cast<float>(reset_self_);
+    if (!deferred_) V32_[i] -= static_cast<float>(reset_self_);
     for (int j = 0; j < m; ++j) g32_[j] = panel32_[static_cast<std::size_t>(((i / L) * m + j) * L + i % L)];
+    if (deferred_)
+      return deferred32_.fire(*kernels_, kernels::Panel<float>{panel32_.data(), N, m}, i, g32_.data(), V32_.data(),
+                              T32_.data());
     kernels::SpikePass<float> a;
     a.V = V32_.data();
     a.T = T32_.data();
@@ -247,7 +259,7 @@ long SpikeCodingNetwork::fire_and_find_next(long i) {
     return kernels_->spike_f32(kernels::Panel<float>{panel32_.data(), N, m}, a);
   }
   const kernels::Panel<double> panel{panel64_.data(), N, m};
-  if (deferred_) return spikes_deferred_.fire(*kernels_, panel, G_, i, V_.data(), T_eff_.data());
+  if (deferred_) return deferred64_.fire(*kernels_, panel, i, G_.col(i).data(), V_.data(), T_eff_.data());
   V_(i) -= reset_self_;
   if (!gram_slot_.empty()) {
     // Columns in the order of first spikes (only those are ever touched: 239 of 350 in
@@ -292,10 +304,10 @@ long SpikeCodingNetwork::integrate_impulse_step(const Drive& d, double ea, doubl
   if (float32()) {
     for (int j = 0; j < m; ++j) w32_[j] = static_cast<float>(w_(j));
     return impulse_step_pass(*kernels_, panel32_, m, V32_.data(), T32_.data(), r_, w32_.data(), ea, el, rate_gain,
-                             noise, noise_gain);
+                             noise, noise_gain, deferred_ ? &deferred32_ : nullptr);
   }
   return impulse_step_pass(*kernels_, panel64_, m, V_.data(), T_eff_.data(), r_, w_.data(), ea, el, rate_gain, noise,
-                           noise_gain, deferred_ ? &spikes_deferred_ : nullptr);
+                           noise_gain, deferred_ ? &deferred64_ : nullptr);
 }
 
 namespace {
@@ -348,7 +360,8 @@ void SpikeCodingNetwork::restore(const State& s) {
   n_active_ = 0;
   for (char a : active_) n_active_ += a;
   rng_.set_state(s.rng);
-  spikes_deferred_.forget();  // s.V is settled
+  deferred64_.forget();  // s.V is settled
+  deferred32_.forget();
   if (float32())
     for (long i = 0; i < V_.size(); ++i) V32_[i] = static_cast<float>(V_(i));  // exact: saved from floats
   update_effective_thresholds();

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 namespace snnctrl {
 
@@ -21,7 +22,8 @@ float rounded_up(double x) {
 }
 }  // namespace
 
-DeferredSpikes::DeferredSpikes(const Mat& G, const Vec& T, double reset)
+template <class S>
+DeferredSpikes<S>::DeferredSpikes(const Mat& G, const Vec& T, S reset)
     : m_(static_cast<int>(G.rows())), N_(G.cols()), reset_(reset) {
   const long L = kernels::kLanes, bytes = kernels::bound_block_bytes(m_), blocks = (N_ + L - 1) / L;
   bound_.assign(static_cast<std::size_t>(blocks * bytes), 0);
@@ -54,9 +56,10 @@ DeferredSpikes::DeferredSpikes(const Mat& G, const Vec& T, double reset)
   upper_.resize(kMaxListed);
 }
 
-long DeferredSpikes::pass(const kernels::KernelSet& k, const kernels::Panel<double>& panel,
-                          const kernels::StepPass<double>& a, bool with_step) {
-  kernels::DeferredPass d;
+template <class S>
+long DeferredSpikes<S>::pass(const kernels::KernelSet& k, const kernels::Panel<S>& panel, const kernels::StepPass<S>& a,
+                             bool with_step) {
+  kernels::DeferredPass<S> d;
   d.step = a;
   d.with_step = with_step;
   d.pending = pending_.data();
@@ -67,87 +70,100 @@ long DeferredSpikes::pass(const kernels::KernelSet& k, const kernels::Panel<doub
   bool nan = false;
   d.abs_max = &abs_max_;
   d.any_nan = &nan;
-  const long best = k.deferred_f64(panel, d);
+  long best;
+  if constexpr (std::is_same_v<S, double>)
+    best = k.deferred_f64(panel, d);
+  else
+    best = k.deferred_f32(panel, d);
   forget();
   usable_ = possible_ && !nan && abs_max_ <= kUsableVoltage;
   return best;
 }
 
-long DeferredSpikes::flush(const kernels::KernelSet& k, const kernels::Panel<double>& panel, double* V,
-                           const double* T) {
-  kernels::StepPass<double> a;
+template <class S>
+long DeferredSpikes<S>::flush(const kernels::KernelSet& k, const kernels::Panel<S>& panel, S* V, const S* T) {
+  kernels::StepPass<S> a;
   a.V = V;
   a.T = T;
   return pass(k, panel, a, false);
 }
 
-void DeferredSpikes::forget() {
+template <class S>
+void DeferredSpikes<S>::forget() {
   pending_.clear();
   pending_neuron_.clear();
   sum_.setZero();
   l1_ = 0;
 }
 
-double DeferredSpikes::settled(const Mat& G, const double* V, long j) const {
-  double v = V[j];
-  const double* g = G.col(j).data();
+template <class S>
+S DeferredSpikes<S>::settled(const kernels::Panel<S>& panel, const S* V, long j) const {
+  constexpr long L = kernels::kLanes;
+  const S* g = panel.data + (j / L) * m_ * L + j % L;  // row r at g[r L]
+  S v = V[j];
   for (std::size_t t = 0; t < pending_neuron_.size(); ++t) {
     if (pending_neuron_[t] == j) v = v - reset_;
-    const double* col = pending_.data() + t * static_cast<std::size_t>(m_);
-    double c = 0;
-    for (int r = 0; r < m_; ++r) c = c + g[r] * col[r];
+    const S* col = pending_.data() + t * static_cast<std::size_t>(m_);
+    S c = 0;
+    for (int r = 0; r < m_; ++r) c = c + g[r * L] * col[r];
     v = v - c;
   }
   return v;
 }
 
-bool DeferredSpikes::settled_finite() const {
-  // |settled V_k| <= |V_k| + p |reset| + (1 + 13 u) max|G| sum_t |g_t|_1, u = 2^-53.
+template <class S>
+bool DeferredSpikes<S>::settled_finite() const {
+  // |settled V_k| <= |V_k| + p |reset| + (1 + (m + 1) u) max|G| sum_t |g_t|_1 (u of S).
   const double p = static_cast<double>(pending_neuron_.size());
-  return usable_ && abs_max_ + p * std::abs(reset_) + 1.01 * g_max_ * l1_ < 1e300;
+  return usable_ && abs_max_ + p * std::abs(static_cast<double>(reset_)) + 1.01 * g_max_ * l1_ <
+                        0.01 * std::numeric_limits<S>::max();
 }
 
-long DeferredSpikes::fire(const kernels::KernelSet& k, const kernels::Panel<double>& panel, const Mat& G, long i,
-                          double* V, const double* T) {
-  const double* g = G.col(i).data();
+template <class S>
+long DeferredSpikes<S>::fire(const kernels::KernelSet& k, const kernels::Panel<S>& panel, long i, const S* g, S* V,
+                             const S* T) {
   pending_neuron_.push_back(i);
   pending_.insert(pending_.end(), g, g + m_);
   if (!usable_ || pending_neuron_.size() > static_cast<std::size_t>(kMaxPending)) return flush(k, panel, V, T);
   double sigma = 0;
   for (int r = 0; r < m_; ++r) {
     sum_(r) = sum_(r) + g[r];
-    l1_ += std::abs(g[r]);
+    l1_ += std::abs(static_cast<double>(g[r]));
     sum32_[r] = static_cast<float>(sum_(r));
     sigma += std::abs(static_cast<double>(sum32_[r]));
   }
   // The slack (network_kernels.hpp, BoundSearch), in units of each neuron's scale s_k:
-  // codes within s_k / 2 of G (0.5 sigma), the float dot product and the float sum of the
-  // columns ((m + 4) 2^-24 relative, times the codes' 127), and the double rounding of the
-  // exact sums and subtractions ((2 p + 20) 2^-53 of sum_t |g_t|_1, times 127 as
-  // max|G_k| <= 127 s_k). rel_slack: the float margins and the bound's own float
-  // operations; abs_slack: the pending resets (ignored by the codes) and the double
-  // rounding of the thresholds.
-  const double f = 0x1p-24, u = 0x1p-53, p = static_cast<double>(pending_neuron_.size());
+  // codes within s_k / 2 of G (0.5 sigma); the float dot product, the float sum of the
+  // columns and, in float32 mode, the panel's rounding of G ((m + 5) 2^-24 relative, times
+  // the codes' 127); the rounding of the exact sums and subtractions in S ((2 p + 20) u,
+  // u = 2^-53 or 2^-24, of sum_t |g_t|_1, times 127 as max|G_k| <= 127 s_k). rel_slack:
+  // the float margins, the bound's own float operations and the exact path's rounding of
+  // V; abs_slack: the pending resets (which the codes ignore) and the rounding of the
+  // thresholds.
+  const double f = 0x1p-24, u = std::numeric_limits<S>::epsilon() / 2, p = static_cast<double>(pending_neuron_.size());
   kernels::BoundSearch b;
   b.bound = bound_.data();
   b.N = N_;
   b.m = m_;
   b.s = sum32_.data();
-  b.scale_slack = rounded_up((0.5001 * sigma + 127.0 * ((m_ + 4) * f * sigma + (2 * p + 20) * u * l1_)) * (1 + 8 * f));
-  b.rel_slack = static_cast<float>(8 * f);
-  b.abs_slack = rounded_up((p * std::abs(reset_) + 4 * (p + 2) * u * t_max_) * (1 + 8 * f) + 1e-37);
+  b.scale_slack = rounded_up((0.5001 * sigma + 127.0 * ((m_ + 5) * f * sigma + (2 * p + 20) * u * l1_)) * (1 + 8 * f));
+  b.rel_slack = rounded_up(8 * f + 2 * (p + 2) * u);
+  b.abs_slack = rounded_up((p * std::abs(static_cast<double>(reset_)) + 4 * (p + 2) * u * t_max_) * (1 + 8 * f) + 1e-37);
   b.listed = listed_.data();
   b.upper = upper_.data();
   b.cap = kMaxListed;
   if (!k.bound_search(b)) return flush(k, panel, V, T);
   long best = -1;
-  double best_margin = 0;
+  S best_margin = 0;
   for (long c = 0; c < b.count; ++c) {
     const long j = listed_[c];
-    const double margin = settled(G, V, j) - T[j];
+    const S margin = settled(panel, V, j) - T[j];
     if (margin > best_margin || (margin == best_margin && best >= 0 && j < best)) best_margin = margin, best = j;
   }
   return best;
 }
+
+template class DeferredSpikes<double>;
+template class DeferredSpikes<float>;
 
 }  // namespace snnctrl

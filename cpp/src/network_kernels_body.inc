@@ -290,9 +290,10 @@ long spike_gram(const GramSpikePass& a) {
 // The deferred pass (network_kernels.hpp): per chunk of parts, the pending spikes in order
 // (the spiker's reset, then its column's sum, exactly the eager spike pass's operations),
 // then the step's terms; margins also stored as floats in the block's bound head.
+template <class S>
 struct DeferredStats {
-  typedef Lanes<double>::V V;
-  typedef Lanes<double>::I I;
+  typedef typename Lanes<S>::V V;
+  typedef typename Lanes<S>::I I;
   V abs_max = V{};
   I nan = I{};
   void add(V v) {
@@ -302,24 +303,25 @@ struct DeferredStats {
   }
 };
 
-template <bool kStep>
-inline void deferred_block(const Block<double>& b, int m, const DeferredPass& a, const StepTerms<double>& terms,
-                           ArgMax<double>& am, DeferredStats& st) {
-  typedef Lanes<double>::V V;
-  typedef Lanes<double>::I I;
-  constexpr int W = kWidth<double>, C = kChunk<double>;
+template <class S, bool kStep>
+inline void deferred_block(const Block<S>& b, int m, const DeferredPass<S>& a, const StepTerms<S>& terms,
+                           ArgMax<S>& am, DeferredStats<S>& st) {
+  typedef typename Lanes<S>::V V;
+  typedef typename Lanes<S>::I I;
+  typedef typename Lanes<S>::Index Index;
+  constexpr int W = kWidth<S>, C = kChunk<S>;
   float* margins = reinterpret_cast<float*>(a.bound + (b.first / kLanes) * bound_block_bytes(m));
   const V reset = V{} + a.reset;
-  const I iota = ArgMax<double>::make_iota();
-  for (int p0 = 0; p0 < kParts<double>; p0 += C) {
+  const I iota = ArgMax<S>::make_iota();
+  for (int p0 = 0; p0 < kParts<S>; p0 += C) {
     V v[C];
     for (int p = 0; p < C; ++p) v[p] = load<V>(b.V + (p0 + p) * W);
     for (int t = 0; t < a.p; ++t) {
       V c[C];
       weighted_rows(b.panel, m, a.pending + static_cast<long>(t) * m, p0, c);
-      const I spiker = I{} + (a.pending_neuron[t] - b.first - static_cast<std::int64_t>(p0) * W);
+      const I spiker = I{} + static_cast<Index>(a.pending_neuron[t] - b.first - static_cast<long>(p0) * W);
       for (int p = 0; p < C; ++p) {
-        const V r = (iota + static_cast<std::int64_t>(p) * W) == spiker ? reset : V{};
+        const V r = (iota + static_cast<Index>(p * W)) == spiker ? reset : V{};
         v[p] = (v[p] - r) - c[p];
       }
     }
@@ -330,7 +332,7 @@ inline void deferred_block(const Block<double>& b, int m, const DeferredPass& a,
       const V x = kStep ? terms.apply(v[p], c[p], b, o) : v[p];
       const V t = load<V>(b.T + o);
       store(b.V + o, x);
-      if (kStep) scale_f64<double>(b.r + o, terms.rate_decay);
+      if (kStep) scale_f64<S>(b.r + o, terms.rate_decay);
       const V margin = x - t;
       am.add(margin, b.first + o);
       for (int l = 0; l < W; ++l) margins[o + l] = static_cast<float>(margin[l]);
@@ -339,26 +341,26 @@ inline void deferred_block(const Block<double>& b, int m, const DeferredPass& a,
   }
 }
 
-template <bool kStep>
+template <class S, bool kStep>
 struct DeferredOp {
-  const DeferredPass& a;
+  const DeferredPass<S>& a;
   int m;
-  StepTerms<double> terms;
-  DeferredStats* st;
-  void run(const Block<double>& b, ArgMax<double>& am) const { deferred_block<kStep>(b, m, a, terms, am, *st); }
+  StepTerms<S> terms;
+  DeferredStats<S>* st;
+  void run(const Block<S>& b, ArgMax<S>& am) const { deferred_block<S, kStep>(b, m, a, terms, am, *st); }
 };
 
-template <bool kStep>
-long deferred_pass_of(const Panel<double>& p, const DeferredPass& a) {
-  DeferredStats st;
-  const StepPass<double>& s = a.step;
+template <class S, bool kStep>
+long deferred_pass_of(const Panel<S>& p, const DeferredPass<S>& a) {
+  DeferredStats<S> st;
+  const StepPass<S>& s = a.step;
   // One stream, not kSegments: with the pending spikes' arithmetic between the loads,
   // four interleaved streams ran 1.15-1.2x slower at N = 10^6 (docs/performance.md).
-  const long best = over_panel<double, DeferredOp<kStep>, 1>(p, s.V, s.T, kStep ? s.r : nullptr, kStep ? s.noise : nullptr,
-                               DeferredOp<kStep>{a, p.m, StepTerms<double>(s), &st});
+  const long best = over_panel<S, DeferredOp<S, kStep>, 1>(p, s.V, s.T, kStep ? s.r : nullptr, kStep ? s.noise : nullptr,
+                                                           DeferredOp<S, kStep>{a, p.m, StepTerms<S>(s), &st});
   double mx = 0;
   bool nan = false;
-  for (int l = 0; l < kWidth<double>; ++l) {
+  for (int l = 0; l < kWidth<S>; ++l) {
     mx = st.abs_max[l] > mx ? st.abs_max[l] : mx;
     nan = nan || st.nan[l] != 0;
   }
@@ -367,8 +369,9 @@ long deferred_pass_of(const Panel<double>& p, const DeferredPass& a) {
   return best;
 }
 
-long deferred_pass(const Panel<double>& p, const DeferredPass& a) {
-  return a.with_step ? deferred_pass_of<true>(p, a) : deferred_pass_of<false>(p, a);
+template <class S>
+long deferred_pass(const Panel<S>& p, const DeferredPass<S>& a) {
+  return a.with_step ? deferred_pass_of<S, true>(p, a) : deferred_pass_of<S, false>(p, a);
 }
 
 // kWidth<float> int8 codes as floats. GCC splits the generic conversion of a 4- or 8-byte
@@ -589,6 +592,7 @@ long first_non_finite(const S* v, long n) {
 
 extern const KernelSet kKernels;  // external linkage: network_kernels.cpp picks it
 const KernelSet kKernels = {kLevelName, &paper_voltages, &paper_rates, &gemv_add, &step_pass<double>, &spike_pass<double>, &step_pass<float>,
-                            &spike_pass<float>, &gram_column, &spike_gram, &deferred_pass, &bound_search,
+                            &spike_pass<float>, &gram_column, &spike_gram, &deferred_pass<double>,
+                            &deferred_pass<float>, &bound_search,
                             &first_non_finite<std::uint64_t, double>,
                             &first_non_finite<std::uint32_t, float>};

@@ -1,9 +1,10 @@
-// Deferred spikes (network_deferred.hpp) step by step against the eager panel passes: the
-// same spikes, rates, decoded state and voltages (V(), settled from the pending spikes),
-// bit for bit, every step, at every instruction-set level, with resets that matter,
-// neurons firing twice in a step, a partial block, bursts that overflow the pending list,
-// silencing between steps, a state saved with spikes pending and loaded into another
-// network, and a NaN voltage (the bound cannot be used: every spike flushes).
+// Deferred spikes (network_deferred.hpp) step by step against the eager panel passes, in
+// both precisions: the same spikes, rates, decoded state and voltages (V(), settled from
+// the pending spikes), bit for bit, every step, at every instruction-set level, with
+// resets that matter, neurons firing twice in a step, a partial block, bursts that
+// overflow the pending list, silencing between steps, a state saved with spikes pending
+// and loaded into another network, and a NaN voltage (the bound cannot be used: every
+// spike flushes).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -66,6 +67,7 @@ struct Case {
   int m;
   long N;
   double mu, burst;
+  Precision precision;
 };
 
 class DeferredSpikesAgree : public ::testing::TestWithParam<Case> {};
@@ -80,6 +82,7 @@ TEST_P(DeferredSpikesAgree, StepByStepWithEagerPasses) {
     cfg.lam = 0.1;
     cfg.mu = c.mu;  // the spiker's reset mu lambda^2
     cfg.voltage_noise = 0.05;
+    cfg.precision = c.precision;
     const Mat G = random_decoder(c.m, cfg.N, 3);
     SpikeCodingNetwork eager = make_network(cfg, G, false), deferred = make_network(cfg, G, true);
     long spikes = 0, repeats = 0, largest = 0;
@@ -105,11 +108,19 @@ TEST_P(DeferredSpikesAgree, StepByStepWithEagerPasses) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, DeferredSpikesAgree,
-                         ::testing::Values(Case{4, 203, 0.2, 0.0}, Case{12, 350, 0.5, 0.0}, Case{4, 203, 0.2, 400.0},
-                                           Case{6, 96, 0.05, 30.0}));
+                         ::testing::Values(Case{4, 203, 0.2, 0.0, Precision::Float64},
+                                           Case{12, 350, 0.5, 0.0, Precision::Float64},
+                                           Case{4, 203, 0.2, 400.0, Precision::Float64},
+                                           Case{6, 96, 0.05, 30.0, Precision::Float64},
+                                           Case{4, 203, 0.2, 0.0, Precision::Float32},
+                                           Case{12, 350, 0.5, 0.0, Precision::Float32},
+                                           Case{4, 203, 0.2, 400.0, Precision::Float32}));
 
-TEST(DeferredSpikes, StateSavedWithSpikesPendingLoadsIntoAnotherNetwork) {
+class DeferredSpikesIn : public ::testing::TestWithParam<Precision> {};
+
+TEST_P(DeferredSpikesIn, StateSavedWithSpikesPendingLoadsIntoAnotherNetwork) {
   NetworkConfig cfg;
+  cfg.precision = GetParam();
   cfg.N = 203;
   cfg.lam = 0.1;
   cfg.mu = 0.2;
@@ -136,8 +147,9 @@ TEST(DeferredSpikes, StateSavedWithSpikesPendingLoadsIntoAnotherNetwork) {
   }
 }
 
-TEST(DeferredSpikes, NaNVoltageFlushesEverySpikeAndIsFound) {
+TEST_P(DeferredSpikesIn, NaNVoltageFlushesEverySpikeAndIsFound) {
   NetworkConfig cfg;
+  cfg.precision = GetParam();
   cfg.N = 203;
   cfg.lam = 0.1;
   cfg.mu = 0.2;
@@ -155,6 +167,8 @@ TEST(DeferredSpikes, NaNVoltageFlushesEverySpikeAndIsFound) {
     ASSERT_EQ(deferred.first_non_finite_voltage(), 150) << k;
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(Precisions, DeferredSpikesIn, ::testing::Values(Precision::Float64, Precision::Float32));
 
 }  // namespace
 }  // namespace snnctrl

@@ -4,8 +4,8 @@
 // column_major_min_neurons) and deferred spikes (the largest networks,
 // deferred_min_neurons): the same trajectory, estimates, commands and spikes, bit for
 // bit, at every instruction-set level, through silencing, an outlier burst (hundreds of
-// spikes a step: deferred spikes flush) and the spike cap. float32 networks keep the panel
-// (checked unchanged too).
+// spikes a step: deferred spikes flush) and the spike cap. float32 networks have two of
+// them (the panel kernels and deferred spikes; the other switches leave them on the panel).
 #include <gtest/gtest.h>
 
 #include <cstring>

@@ -42,11 +42,11 @@ Vec spike_thresholds(const Mat& G, double lam, double mu, double nu, double divi
 long column_major_min_neurons();
 void set_column_major_min_neurons(long n);
 
-// Impulse-mode float64 networks built from now on with at least this many neurons defer
-// their spikes (network_deferred.hpp): a spike costs a pass over a 20-byte-a-neuron bound
-// panel instead of the 12 x N decoder, and the next pass over the decoder applies it, the
-// same bits. Takes precedence over the column-major path. Default 65536; tests and
-// benchmarks move it.
+// Impulse-mode networks (either precision) built from now on with at least this many
+// neurons defer their spikes (network_deferred.hpp): a spike costs a pass over a
+// 20-byte-a-neuron bound panel instead of the 12 x N decoder, and the next pass over the
+// decoder applies it, the same bits. Takes precedence over the column-major path. Default
+// 65536; tests and benchmarks move it.
 long deferred_min_neurons();
 void set_deferred_min_neurons(long n);
 
@@ -120,13 +120,15 @@ class SpikeCodingNetwork {
   long fire_and_find_next(long i);
   void update_effective_thresholds();
   bool float32() const { return !V32_.empty(); }
+  bool spikes_pending() const;  // deferred spikes not yet applied to V
 
   NetworkConfig cfg_;
   Mat G_;
   Mat Gt_;  // paper-code and the column-major path: G^T column-major
   bool column_major_ = false;  // large float64 impulse networks (column_major_min_neurons)
-  bool deferred_ = false;      // larger ones (deferred_min_neurons): spikes_deferred_ holds their state
-  DeferredSpikes spikes_deferred_;
+  bool deferred_ = false;      // large impulse networks (deferred_min_neurons), either precision:
+  DeferredSpikes<double> deferred64_;  // the pending spikes and the bound panel
+  DeferredSpikes<float> deferred32_;
   Vec T_;
   // Impulse mode's hot loop (network_kernels.hpp): G in blocks of kernels::kLanes neurons,
   // thresholds with +inf for silenced neurons, in the precision of the voltages.

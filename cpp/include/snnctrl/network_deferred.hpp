@@ -1,5 +1,5 @@
-// Deferred spikes: the spike rule of large float64 impulse networks (network.cpp,
-// deferred_min_neurons). Exact greedy resolution needs, after each spike, the neuron with
+// Deferred spikes: the spike rule of large impulse networks, in either precision S of the
+// voltages (network.cpp, deferred_min_neurons). Exact greedy resolution needs, after each spike, the neuron with
 // the largest margin V - T > 0 once that spike's column is off every voltage. The eager
 // rule takes the column off all N voltages (a pass over the 12 x N decoder) per spike.
 // Here a spike only joins the step's pending list; the next spiker is found from a bound
@@ -17,25 +17,27 @@
 
 namespace snnctrl {
 
+template <class S>
 class DeferredSpikes {
  public:
   DeferredSpikes() = default;
-  // G: the m x N decoder; T: thresholds; reset: the spiker's own reset (mu lambda^2 or 0).
-  DeferredSpikes(const Mat& G, const Vec& T, double reset);
+  // G: the m x N decoder (the codes are made from it); T: thresholds; reset: the spiker's
+  // own reset (mu lambda^2 or 0), as the eager passes apply it (in S).
+  DeferredSpikes(const Mat& G, const Vec& T, S reset);
 
   // A pass over the panel: the pending spikes applied, then the step's terms (with_step),
   // margins refreshed; returns the most excited neuron or -1, as the step pass does.
-  long pass(const kernels::KernelSet& k, const kernels::Panel<double>& panel, const kernels::StepPass<double>& a,
-            bool with_step);
-  // Records a spike of neuron i and returns the next most excited neuron or -1: the bound
-  // search and exact margins of its survivors, or a flush pass when the bound cannot be
-  // used (a NaN or huge voltage, too many pending spikes, too many survivors).
-  long fire(const kernels::KernelSet& k, const kernels::Panel<double>& panel, const Mat& G, long i, double* V,
-            const double* T);
+  long pass(const kernels::KernelSet& k, const kernels::Panel<S>& panel, const kernels::StepPass<S>& a, bool with_step);
+  // Records a spike of neuron i (g: its column in S, as the eager pass takes it off) and
+  // returns the next most excited neuron or -1: the bound search and exact margins of its
+  // survivors, or a flush pass when the bound cannot be used (a NaN or huge voltage, too
+  // many pending spikes, too many survivors).
+  long fire(const kernels::KernelSet& k, const kernels::Panel<S>& panel, long i, const S* g, S* V, const S* T);
 
   bool has_pending() const { return !pending_neuron_.empty(); }
-  // Neuron j's voltage with the pending spikes applied (the passes' operations, in scalars).
-  double settled(const Mat& G, const double* V, long j) const;
+  // Neuron j's voltage with the pending spikes applied (the passes' operations, in scalars,
+  // on the panel's weights).
+  S settled(const kernels::Panel<S>& panel, const S* V, long j) const;
   // True when every settled voltage is certainly finite (checked from the last pass's
   // largest |V| and the pending spikes' sizes; no pass over V).
   bool settled_finite() const;
@@ -43,14 +45,15 @@ class DeferredSpikes {
   void forget();
 
  private:
-  long flush(const kernels::KernelSet& k, const kernels::Panel<double>& panel, double* V, const double* T);
+  long flush(const kernels::KernelSet& k, const kernels::Panel<S>& panel, S* V, const S* T);
 
   int m_ = 0;
   long N_ = 0;
-  double reset_ = 0, g_max_ = 0, t_max_ = 0;
+  S reset_ = 0;
+  double g_max_ = 0, t_max_ = 0;
   bool possible_ = false;  // decoder and thresholds small enough for float bounds
   std::vector<unsigned char> bound_;
-  std::vector<double> pending_;               // columns of the pending spikes, m each
+  std::vector<S> pending_;                    // columns of the pending spikes, m each
   std::vector<std::int64_t> pending_neuron_;  // their neurons, in spike order
   Vec sum_;                                   // the pending columns' sum
   double l1_ = 0;                             // sum of the pending columns' 1-norms

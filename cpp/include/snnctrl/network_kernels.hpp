@@ -97,7 +97,7 @@ struct GramSpikePass {
   long N = 0;
 };
 
-// Deferred spikes (large float64 networks, network_deferred.cpp). A spike is not taken off
+// Deferred spikes (large networks, network_deferred.cpp). A spike is not taken off
 // the voltages at once: the columns of a step's spikes wait as `pending` and the next pass
 // over the panel applies them, per lane in spike order exactly as the eager spike passes
 // would (V_k = V_k - reset [k the spiking neuron only], V_k = V_k - sum_j G_jk g_j), so the
@@ -109,16 +109,17 @@ struct GramSpikePass {
 constexpr int kBoundHead = 2 * kLanes * 4;  // bytes: the margins and the scales
 inline long bound_block_bytes(int m) { return kBoundHead + static_cast<long>(m) * kLanes; }
 
-// One deferred pass: the pending spikes applied, then (with_step) the step's terms as in
-// StepPass; margins written to the bound panel; returns the arg-max as the step pass does.
+// One deferred pass at precision S: the pending spikes applied, then (with_step) the step's
+// terms as in StepPass; margins written to the bound panel; returns the arg-max as the step pass does.
 // abs_max gets the largest |V| after the pass, any_nan whether some V is NaN.
+template <class S>
 struct DeferredPass {
-  StepPass<double> step;  // only V, r, T, noise and the terms when with_step; V and T always
+  StepPass<S> step;  // only V, r, T, noise and the terms when with_step; V and T always
   bool with_step = false;
-  const double* pending = nullptr;              // p columns of m values, in spike order
+  const S* pending = nullptr;                    // p columns of m values, in spike order
   const std::int64_t* pending_neuron = nullptr;  // p
   int p = 0;
-  double reset = 0;
+  S reset = 0;
   unsigned char* bound = nullptr;
   double* abs_max = nullptr;
   bool* any_nan = nullptr;
@@ -157,7 +158,8 @@ struct KernelSet {
   long (*spike_f32)(const Panel<float>&, const SpikePass<float>&);
   void (*gram_column_f64)(const Panel<double>&, const double* g, double* out);
   long (*spike_gram_f64)(const GramSpikePass&);
-  long (*deferred_f64)(const Panel<double>&, const DeferredPass&);
+  long (*deferred_f64)(const Panel<double>&, const DeferredPass<double>&);
+  long (*deferred_f32)(const Panel<float>&, const DeferredPass<float>&);
   bool (*bound_search)(BoundSearch&);
   long (*first_non_finite_f64)(const double* v, long n);
   long (*first_non_finite_f32)(const float* v, long n);
