@@ -42,8 +42,17 @@ DeferredSpikes<S>::DeferredSpikes(const Mat& G, const Vec& T, S reset)
       // The scale rounded up, so |G_jk| / scale <= 127 and every code fits an int8.
       const float s = rounded_up(G.col(k).cwiseAbs().maxCoeff() / 127.0);
       scales[l] = s;
-      for (int j = 0; j < m_; ++j)
-        q[j * L + l] = s > 0 ? static_cast<std::int8_t>(std::clamp(std::nearbyint(G(j, k) / s), -127.0, 127.0)) : 0;
+      if (s == 0) continue;  // a zero column: codes 0
+      // Rounded half away from zero, without branches or libm calls (12 N of them at
+      // set-up; a branch on the sign mispredicted half the time); |G_jk / s - q_jk| <=
+      // 0.5 + 127 2^-52 with the reciprocal's rounding.
+      const double inv = 1.0 / s;
+      for (int j = 0; j < m_; ++j) {
+        double x = G(j, k) * inv;
+        x = x < -127.0 ? -127.0 : x;
+        x = x > 127.0 ? 127.0 : x;
+        q[j * L + l] = static_cast<std::int8_t>(x + std::copysign(0.5, x));
+      }
     }
     std::memcpy(base, margins, sizeof margins);
     std::memcpy(base + sizeof margins, scales, sizeof scales);
