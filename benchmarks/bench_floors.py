@@ -42,7 +42,9 @@ def _parse():
     p.add_argument("--no-pin", action="store_true", help="do not pin to one core")
     p.add_argument("--rounds", type=int, default=None, help="interleaved rounds (default 7, quick 2)")
     p.add_argument("--large-N", type=int, default=None, help="N of part (b) (default 10^6, quick 10^5)")
-    p.add_argument("--large-window", type=int, default=20, help="steps of the part (b) engine run (default 20)")
+    p.add_argument("--large-window", type=int, default=60,
+                   help="steps of the part (b) engine run (default 60: the 1-step run it is "
+                   "subtracted from varies by 0.1-0.2 s, 2-3 ms a step over 60 steps)")
     p.add_argument("--out", default=os.path.join(HERE, "results"), help="output folder")
     p.add_argument("--build-dir", default=os.path.join(ROOT, "build", "floors"), help="where the kernels are built")
     return p.parse_args()

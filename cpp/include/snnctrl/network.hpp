@@ -3,6 +3,8 @@
 // spike O(N m), m = rows of the stacked decoder G (n or 2n). Nothing N x N is formed
 // except the Gram columns of small networks (gram_max_neurons: at most 1024 neurons,
 // only the columns of neurons that spike) and the dense reference path (tests only).
+// Large networks defer their spikes to the next pass over the decoder
+// (network_deferred.hpp, deferred_min_neurons): the same bits, fewer decoder reads.
 #pragma once
 #include <vector>
 
