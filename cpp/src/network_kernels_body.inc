@@ -311,6 +311,19 @@ inline void deferred_block(const Block<S>& b, int m, const DeferredPass<S>& a, c
   typedef typename Lanes<S>::Index Index;
   constexpr int W = kWidth<S>, C = kChunk<S>;
   float* margins = reinterpret_cast<float*>(a.bound + (b.first / kLanes) * bound_block_bytes(m));
+  {
+    // The pending spikes' arithmetic between the loads keeps the out-of-order window from
+    // reaching the next blocks; ask for every stream kAhead blocks ahead (at N = 10^6, a
+    // kernel microbenchmark: 0.85 x the time with 6 pending spikes, docs/performance.md).
+    constexpr long kAhead = 3;
+    const char* ahead = reinterpret_cast<const char*>(b.panel + kAhead * m * kLanes);
+    for (long i = 0; i < static_cast<long>(sizeof(S)) * m * kLanes; i += 64) __builtin_prefetch(ahead + i);
+    for (long i = kAhead * kLanes; i < (kAhead + 1) * kLanes; i += 64 / static_cast<long>(sizeof(S))) {
+      __builtin_prefetch(b.V + i, 1);
+      __builtin_prefetch(b.T + i);
+      if (kStep) __builtin_prefetch(b.r + i, 1), __builtin_prefetch(b.noise + i);
+    }
+  }
   const V reset = V{} + a.reset;
   const I iota = ArgMax<S>::make_iota();
   for (int p0 = 0; p0 < kParts<S>; p0 += C) {
@@ -400,6 +413,8 @@ bool bound_search(BoundSearch& a) {
   bool full = false;
   auto run = [&](long blk) {
     const unsigned char* base = a.bound + blk * bytes;
+    // This segment's block two ahead (a microbenchmark at N = 10^6: 0.7 x the time).
+    for (long i = 0; i < bytes; i += 64) __builtin_prefetch(base + 2 * bytes + i);
     const float* M = reinterpret_cast<const float*>(base);
     const float* scale = M + kLanes;
     const std::int8_t* q = reinterpret_cast<const std::int8_t*>(base + kBoundHead);
