@@ -118,13 +118,19 @@ INSTANTIATE_TEST_SUITE_P(Shapes, DeferredSpikesAgree,
 
 class DeferredSpikesIn : public ::testing::TestWithParam<Precision> {};
 
-TEST_P(DeferredSpikesIn, StateSavedWithSpikesPendingLoadsIntoAnotherNetwork) {
+// 203 neurons (a partial block), resets of mu lambda^2 = 0.002.
+NetworkConfig small_config(Precision p, double voltage_noise) {
   NetworkConfig cfg;
-  cfg.precision = GetParam();
+  cfg.precision = p;
   cfg.N = 203;
   cfg.lam = 0.1;
   cfg.mu = 0.2;
-  cfg.voltage_noise = 0.05;
+  cfg.voltage_noise = voltage_noise;
+  return cfg;
+}
+
+TEST_P(DeferredSpikesIn, StateSavedWithSpikesPendingLoadsIntoAnotherNetwork) {
+  const NetworkConfig cfg = small_config(GetParam(), 0.05);
   const Mat G = random_decoder(4, cfg.N, 4);
   SpikeCodingNetwork a = make_network(cfg, G, true), eager = make_network(cfg, G, false);
   long k = 0;
@@ -148,11 +154,7 @@ TEST_P(DeferredSpikesIn, StateSavedWithSpikesPendingLoadsIntoAnotherNetwork) {
 }
 
 TEST_P(DeferredSpikesIn, NaNVoltageFlushesEverySpikeAndIsFound) {
-  NetworkConfig cfg;
-  cfg.precision = GetParam();
-  cfg.N = 203;
-  cfg.lam = 0.1;
-  cfg.mu = 0.2;
+  const NetworkConfig cfg = small_config(GetParam(), 0.0);
   const Mat G = random_decoder(4, cfg.N, 5);
   SpikeCodingNetwork eager = make_network(cfg, G, false), deferred = make_network(cfg, G, true);
   for (SpikeCodingNetwork* net : {&eager, &deferred}) {
