@@ -10,8 +10,8 @@ interleaved rounds, each in its own process (PYTHONPATH or a venv per build):
 
 ``small``: (a) the 3600-step rendezvous run (CPU time, median of 9 after a warm-up) and
 (b) the time per step at N = 10^2 .. 10^5 (a 300-step window minus a 1-step run, / 299).
-``large``: (c) N = 10^6, set-up (a 1-step run), time per step (a 21-step run minus the
-set-up, / 20) and the process's peak RSS.
+``large``: (c) N = 10^6, set-up (a 1-step run), time per step (a 61-step run minus the
+set-up, / 60) and the process's peak RSS.
 """
 import json
 import resource
@@ -61,7 +61,7 @@ def small():
 
 
 def large():
-    N, steps = 10**6, 21
+    N, steps = 10**6, 61
     setup = cpu_seconds(scenario(N, 1))
     run = cpu_seconds(scenario(N, steps))
     return {"c_setup_s": setup, "c_step_ms": (run - setup) / (steps - 1) * 1e3,
