@@ -81,6 +81,32 @@ def test_get_set_state_and_pickle_resume_bit_for_bit(method):
         assert np.array_equal(a, b) and np.array_equal(a, c)
 
 
+@pytest.mark.parametrize("precision", ["float64", "float32"])
+def test_large_network_defers_spikes_yet_steps_and_resumes_bit_for_bit(precision):
+    """N >= 65536: spikes wait for the next pass (docs/performance.md, "Deferred spikes at
+    large N"); the step-wise loop, a state taken with spikes pending and a pickle still
+    give simulate's bits."""
+    sc = snnctrl.load_scenario("rendezvous").with_overrides(
+        {"network.N": 66000, "network.precision": precision, "simulation.t_final": 40 * 0.1, "simulation.t_avg": 0.0})
+    ref = snnctrl.simulate(sc, "snn-lqr-msif", seed=1)
+    got = run_stepwise(sc, "snn-lqr-msif", seed=1)
+    for key in ("x", "x_hat", "u", "spike_steps", "spike_neurons"):
+        assert np.array_equal(getattr(ref, key), got[key].reshape(getattr(ref, key).shape)), key
+    assert ref.spike_count > 40  # several spikes a step: some were pending at every state below
+    plant, ctrl = snnctrl.Plant(sc, seed=1), snnctrl.Controller(sc, "snn-lqr-msif", seed=1)
+    for _ in range(20):
+        u = ctrl.control()
+        ctrl.update(plant.step(u), u)
+    assert len(ctrl.spikes) > 0
+    resumed = pickle.loads(pickle.dumps((plant, ctrl)))
+    for p, c in ((plant, ctrl), resumed):
+        for _ in range(20):
+            u = c.control()
+            c.update(p.step(u), u)
+    assert np.array_equal(plant.x, resumed[0].x) and np.array_equal(ctrl.x_hat, resumed[1].x_hat)
+    assert np.array_equal(plant.x, ref.x[40])
+
+
 def test_state_of_another_run_and_bad_inputs_are_rejected():
     sc = snnctrl.load_scenario("workbench")
     ctrl = snnctrl.Controller(sc, "snn-lqr-msif", seed=1)
