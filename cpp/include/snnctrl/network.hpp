@@ -39,8 +39,9 @@ Vec spike_thresholds(const Mat& G, double lam, double mu, double nu, double divi
 
 // Impulse-mode float64 networks built from now on with at least this many neurons run
 // their passes as Eigen column-major products over G^T instead of the fused panel kernels
-// (faster once every pass streams from memory; bit-identical either way). Default 65536;
-// tests and benchmarks move it.
+// (faster once every pass streams from memory; bit-identical either way), unless they
+// defer their spikes (deferred_min_neurons, which takes precedence: at the same default,
+// 65536, this path is now only chosen when a test or benchmark moves the switches).
 long column_major_min_neurons();
 void set_column_major_min_neurons(long n);
 
