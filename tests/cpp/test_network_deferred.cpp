@@ -18,7 +18,9 @@
 #include "snnctrl/network_isa.hpp"
 
 namespace snnctrl {
-namespace {
+// A named namespace: the sanitizer CI builds the tests as one unity source, where every
+// file's anonymous namespace is the same one.
+namespace deferred_spikes_test {
 
 constexpr long kNever = 1L << 40;
 
@@ -172,5 +174,5 @@ TEST_P(DeferredSpikesIn, NaNVoltageFlushesEverySpikeAndIsFound) {
 
 INSTANTIATE_TEST_SUITE_P(Precisions, DeferredSpikesIn, ::testing::Values(Precision::Float64, Precision::Float32));
 
-}  // namespace
+}  // namespace deferred_spikes_test
 }  // namespace snnctrl
