@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "snnctrl/lti.hpp"
 #include "snnctrl/presets.hpp"
@@ -16,6 +17,7 @@ TEST(Expm, MatchesTaylorSeriesAndRotation) {
   EXPECT_NEAR(E(0, 1), std::sin(t), 1e-14);
   EXPECT_NEAR(E(1, 0), -std::sin(t), 1e-14);
   // A large-norm matrix exercises scaling and squaring: e^{M} e^{-M} = I.
+  std::srand(1);  // Mat::Random draws from rand(): the same M whatever ran before in the process
   Mat M = Mat::Random(5, 5) * 20.0;
   EXPECT_LT((expm(M) * expm(-M) - Mat::Identity(5, 5)).norm(), 1e-6 * expm(M).norm());
 }
