@@ -178,8 +178,8 @@ inline void spike_block(const Block<S>& b, int m, const SpikePass<S>& a, ArgMax<
   }
 }
 
-// Drives a per-block operation over the panel: the full blocks as kSegments
-// interleaved runs of consecutive blocks (kSegments sequential streams in flight: one
+// Drives a per-block operation over the panel: the full blocks as kStreams (default
+// kSegments) interleaved runs of consecutive blocks (sequential streams in flight: one
 // stream alone leaves the memory bandwidth unused at large N; each segment keeps its own
 // arg-max, merged at the end), then the partial block through padded copies (weights 0,
 // T = +inf), so every neuron goes through the same lane code.
@@ -287,6 +287,15 @@ long spike_gram(const GramSpikePass& a) {
   return best;
 }
 
+// A prefetch of the line `bytes` past p. The address is formed as an integer: the blocks
+// ahead may lie past the end of the array (the last blocks, the partial block's copy),
+// where pointer arithmetic would be undefined; a prefetch of any address is harmless.
+template <int kWrite>
+inline void prefetch_ahead(const void* p, long bytes) {
+  __builtin_prefetch(reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(p) + static_cast<std::uintptr_t>(bytes)),
+                     kWrite);
+}
+
 // The deferred pass (network_kernels.hpp): per chunk of parts, the pending spikes in order
 // (the spiker's reset, then its column's sum, exactly the eager spike pass's operations),
 // then the step's terms; margins also stored as floats in the block's bound head.
@@ -315,14 +324,18 @@ inline void deferred_block(const Block<S>& b, int m, const DeferredPass<S>& a, c
     // The pending spikes' arithmetic between the loads keeps the out-of-order window from
     // reaching the next blocks; ask for every stream kAhead blocks ahead (at N = 10^6, a
     // kernel microbenchmark: 0.85 x the time with 6 pending spikes, docs/performance.md).
-    constexpr long kAhead = 3;
-    const char* ahead = reinterpret_cast<const char*>(b.panel + kAhead * m * kLanes);
-    for (long i = 0; i < static_cast<long>(sizeof(S)) * m * kLanes; i += 64) __builtin_prefetch(ahead + i);
-    for (long i = kAhead * kLanes; i < (kAhead + 1) * kLanes; i += 64 / static_cast<long>(sizeof(S))) {
-      __builtin_prefetch(b.V + i, 1);
-      __builtin_prefetch(b.T + i);
-      if (kStep) __builtin_prefetch(b.r + i, 1), __builtin_prefetch(b.noise + i);
+    // Bytes of one block's V (or T), and of its r (or noise), always doubles.
+    constexpr long kAhead = 3, kBlockBytes = kLanes * static_cast<long>(sizeof(S)), kRateBytes = kLanes * 8;
+    for (long i = 0; i < kBlockBytes * m; i += 64) prefetch_ahead<0>(b.panel, kAhead * kBlockBytes * m + i);
+    for (long i = kAhead * kBlockBytes; i < (kAhead + 1) * kBlockBytes; i += 64) {
+      prefetch_ahead<1>(b.V, i);
+      prefetch_ahead<0>(b.T, i);
     }
+    if (kStep)
+      for (long i = kAhead * kRateBytes; i < (kAhead + 1) * kRateBytes; i += 64) {
+        prefetch_ahead<1>(b.r, i);
+        prefetch_ahead<0>(b.noise, i);
+      }
   }
   const V reset = V{} + a.reset;
   const I iota = ArgMax<S>::make_iota();
@@ -414,7 +427,7 @@ bool bound_search(BoundSearch& a) {
   auto run = [&](long blk) {
     const unsigned char* base = a.bound + blk * bytes;
     // This segment's block two ahead (a microbenchmark at N = 10^6: 0.7 x the time).
-    for (long i = 0; i < bytes; i += 64) __builtin_prefetch(base + 2 * bytes + i);
+    for (long i = 0; i < bytes; i += 64) prefetch_ahead<0>(base, 2 * bytes + i);
     const float* M = reinterpret_cast<const float*>(base);
     const float* scale = M + kLanes;
     const std::int8_t* q = reinterpret_cast<const std::int8_t*>(base + kBoundHead);
@@ -458,6 +471,8 @@ bool bound_search(BoundSearch& a) {
     if (l > tau) tau = l;
   };
   // kSegments interleaved runs of blocks, as over_panel (one stream leaves bandwidth unused).
+  // The two loops stay separate: one helper for both, with over_panel's work in a lambda,
+  // cost the N = 350 run 2.4 % more instructions (callgrind).
   const long per = blocks / kSegments;
   for (long b = 0; b < per && !full; ++b)
     for (long g = 0; g < kSegments && !full; ++g) run(g * per + b);
