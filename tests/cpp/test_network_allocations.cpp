@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
-#include <utility>
 
+#include "network_paths.hpp"
 #include "snnctrl/network.hpp"
 
 #if defined(__has_feature)
@@ -30,12 +30,12 @@ extern "C" void* malloc(std::size_t n) {
 using namespace snnctrl;
 
 TEST(NetworkAllocations, ImpulseStepsAllocateNothing) {
-  const long saved = column_major_min_neurons(), saved_deferred = deferred_min_neurons();
+  using test_paths::kNever;
+  const long gram = gram_max_neurons();  // as the default switch has it
   // The panel kernels, the column-major path, deferred spikes.
-  for (auto path : {std::pair<long, long>{1L << 40, 1L << 40}, {0L, 1L << 40}, {1L << 40, 0L}})
+  for (const test_paths::Path& path : {test_paths::Path{kNever, gram, kNever}, {0, gram, kNever}, {kNever, gram, 0}})
   for (Precision precision : {Precision::Float64, Precision::Float32}) {
-    set_column_major_min_neurons(path.first);
-    set_deferred_min_neurons(path.second);
+    test_paths::UsePath use(path);
     NetworkConfig cfg;
     cfg.N = 203;  // not a multiple of the kernels' block
     cfg.voltage_noise = 0.002;
@@ -55,7 +55,5 @@ TEST(NetworkAllocations, ImpulseStepsAllocateNothing) {
     EXPECT_EQ(g_mallocs - before, 0u);
     EXPECT_GT(spikes, 0);  // the loop really ran the spike passes
   }
-  set_column_major_min_neurons(saved);
-  set_deferred_min_neurons(saved_deferred);
 }
 #endif

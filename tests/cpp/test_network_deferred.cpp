@@ -14,6 +14,7 @@
 #include <random>
 #include <string>
 
+#include "network_paths.hpp"
 #include "snnctrl/network.hpp"
 #include "snnctrl/network_isa.hpp"
 
@@ -22,18 +23,15 @@ namespace snnctrl {
 // file's anonymous namespace is the same one.
 namespace deferred_spikes_test {
 
-constexpr long kNever = 1L << 40;
+using test_paths::kNever;
 
-// Builds a network on the deferred path (deferred = true) or the eager panel passes.
+// Builds a network on the deferred path (deferred = true) or the eager panel passes (with
+// Gram columns as the default switch has them).
 SpikeCodingNetwork make_network(const NetworkConfig& cfg, const Mat& G, bool deferred) {
-  const long saved = deferred_min_neurons(), saved_cm = column_major_min_neurons();
-  set_deferred_min_neurons(deferred ? 0 : kNever);
-  set_column_major_min_neurons(kNever);
+  test_paths::UsePath use({kNever, gram_max_neurons(), deferred ? 0 : kNever});
   const Vec T = spike_thresholds(G, cfg.lam, cfg.mu, cfg.nu, 2.0);
   SpikeCodingNetwork net(cfg, G, T, 0.01, 11);
   net.set_rates(Vec::Zero(cfg.N));
-  set_deferred_min_neurons(saved);
-  set_column_major_min_neurons(saved_cm);
   return net;
 }
 

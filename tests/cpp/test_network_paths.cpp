@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "network_paths.hpp"
 #include "scenarios.hpp"
 #include "snnctrl/closed_loop.hpp"
 #include "snnctrl/types.hpp"
@@ -22,28 +23,12 @@
 namespace snnctrl {
 namespace {
 
-// The paths as the three switches networks read when built.
-struct Path {
-  long column_major_min, gram_max, deferred_min;
-};
-constexpr long kNever = 1L << 40;
+using test_paths::kNever;
+using test_paths::Path;
+using test_paths::UsePath;
+
 // Panel kernels alone, panel kernels with Gram columns, column-major, deferred spikes.
 const Path kPaths[] = {{kNever, 0, kNever}, {kNever, kNever, kNever}, {0, 0, kNever}, {kNever, 0, 0}};
-
-// Sets a path for the lifetime of the object.
-struct UsePath {
-  explicit UsePath(const Path& p) {
-    set_column_major_min_neurons(p.column_major_min);
-    set_gram_max_neurons(p.gram_max);
-    set_deferred_min_neurons(p.deferred_min);
-  }
-  ~UsePath() {
-    set_column_major_min_neurons(saved_.column_major_min);
-    set_gram_max_neurons(saved_.gram_max);
-    set_deferred_min_neurons(saved_.deferred_min);
-  }
-  Path saved_{column_major_min_neurons(), gram_max_neurons(), deferred_min_neurons()};
-};
 
 // Runs s on every path at every instruction-set level this CPU has.
 std::vector<SimulationResult> run_both(const Scenario& s, const std::string& method, std::uint64_t seed) {
