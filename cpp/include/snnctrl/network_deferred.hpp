@@ -1,7 +1,8 @@
 // Deferred spikes: the spike rule of large impulse networks, in either precision S of the
-// voltages (network.cpp, deferred_min_neurons). Exact greedy resolution needs, after each spike, the neuron with
-// the largest margin V - T > 0 once that spike's column is off every voltage. The eager
-// rule takes the column off all N voltages (a pass over the 12 x N decoder) per spike.
+// voltages (network.cpp, deferred_min_neurons). Exact greedy resolution needs, after each
+// spike, the neuron with the largest margin V - T > 0 once that spike's column is off
+// every voltage. The eager rule takes the column off all N voltages (a pass over the
+// 12 x N decoder) per spike.
 // Here a spike only joins the step's pending list; the next spiker is found from a bound
 // panel of 20 bytes a neuron (int8 codes of the decoder, a scale and the float margin) with
 // a rigorous slack, and only the few neurons that bound cannot rule out are evaluated
