@@ -11,6 +11,7 @@ namespace {
 // once they are the same bits as the separate evaluations.
 struct Radius {
   double r2, rn, central;
+  Radius() = default;  // uninitialised: filled lane by lane in derivatives()
   Radius(const Vec3& r, double mu) : r2(r.squaredNorm()), rn(std::sqrt(r2)), central(-mu / (r2 * rn)) {}
 };
 
@@ -126,24 +127,110 @@ TwoBodyRelative::State TwoBodyRelative::derivative(const State& y, const Vec3& u
   return d;
 }
 
+// Several derivatives at once. One derivative is a chain of long latencies (square roots,
+// divisions, pow) with little work beside it, so each stage below runs for every lane
+// before the next stage and the core overlaps the lanes' chains. Every lane evaluates the
+// same expressions as derivative(), on the same values, so the bits are the same
+// (tests/cpp/test_orbit.cpp compares them). J2 takes derivative() lane by lane.
+void TwoBodyRelative::derivatives(const State* const* in, State* const* out, int count, const Vec3& u) const {
+  constexpr int kMax = 4;
+  if (g_.j2 != 0 || count > kMax) {
+    for (int l = 0; l < count; ++l) *out[l] = derivative(*in[l], u);
+    return;
+  }
+  Vec3 r[kMax], rho[kMax], h[kMax];
+  Radius R[kMax];
+  double q[kMax], p[kMax], hn[kMax];
+  for (int l = 0; l < count; ++l) {
+    r[l] = in[l]->segment<3>(0);
+    rho[l] = in[l]->segment<3>(6);
+    R[l] = Radius(r[l], g_.mu);
+    h[l] = r[l].cross(Vec3(in[l]->segment<3>(3)));
+  }
+  for (int l = 0; l < count; ++l) {
+    q[l] = rho[l].dot(rho[l] + 2 * r[l]) / R[l].r2;
+    hn[l] = h[l].norm();
+  }
+  for (int l = 0; l < count; ++l) p[l] = std::pow(1 + q[l], 1.5);
+  for (int l = 0; l < count; ++l) {
+    State& d = *out[l];
+    d.segment<3>(0) = in[l]->segment<3>(3);
+    d.segment<3>(3) = R[l].central * r[l];
+    d.segment<3>(6) = in[l]->segment<3>(9);
+    // difference_at and lvlh_axes, as derivative() evaluates them.
+    const double F = q[l] * (3 + 3 * q[l] + q[l] * q[l]) / (1 + p[l]);
+    const Vec3 diff = R[l].central * (rho[l] - (r[l] + rho[l]) * (F / (1 + F)));
+    const Vec3 r_unit = R[l].r2 > 0 ? Vec3(r[l] / R[l].rn) : r[l];
+    const Vec3 z = -r_unit;
+    const Vec3 y = -Vec3(h[l] / hn[l]);
+    Mat3 axes;
+    axes.col(0) = y.cross(z);
+    axes.col(1) = y;
+    axes.col(2) = z;
+    d.segment<3>(9) = diff + axes * u;
+  }
+}
+
 // One step of the extrapolated modified midpoint rule (Gragg-Bulirsch-Stoer) with the
 // fixed sequence 2, 4, ..., 12: order 12, no step-size control, so every run takes the
 // same arithmetic path (bit-for-bit reproducible).
+//
+// The six levels' midpoint chains are independent of each other (each starts from y0 and
+// d0), so they run side by side in four lanes of 12 evaluations each (levels 6 | 5 then 1
+// | 4 then 2 | 3), their derivatives evaluated together (derivatives()). Every level
+// performs exactly the operations it performed alone, and the extrapolation runs
+// afterwards in level order, so the result has the same bits.
 TwoBodyRelative::State TwoBodyRelative::gbs(const State& y0, const Vec3& u, double H) const {
-  constexpr int kLevels = 6;
+  constexpr int kLevels = 6, kLanes = 4;
+  struct Chain {
+    State zm, z, slope;
+    double h;
+    int n, m;  // substeps of the level, derivative evaluations done
+  };
+  std::array<Chain, kLevels> c;
   std::array<State, kLevels> T;
   const State d0 = derivative(y0, u);  // every level's first slope
   for (int j = 0; j < kLevels; ++j) {
-    const int n = 2 * (j + 1);
-    const double h = H / n;
-    State zm = y0, z = y0 + h * d0;
-    for (int m = 1; m < n; ++m) {
-      State next = zm + 2 * h * derivative(z, u);
-      zm = z;
-      z = next;
+    c[j].n = 2 * (j + 1);
+    c[j].h = H / c[j].n;
+    c[j].zm = y0;
+    c[j].z = y0 + c[j].h * d0;
+    c[j].m = 1;
+  }
+  // Each lane runs its first level, then its second (-1: none).
+  constexpr int kFirst[kLanes] = {5, 4, 3, 2}, kSecond[kLanes] = {-1, 0, 1, -1};
+  int level[kLanes];
+  for (int l = 0; l < kLanes; ++l) level[l] = kFirst[l];
+  for (;;) {
+    const State* in[kLanes];
+    State* out[kLanes];
+    int lanes[kLanes], count = 0;
+    for (int l = 0; l < kLanes; ++l) {
+      if (level[l] < 0) continue;
+      Chain& k = c[level[l]];
+      in[count] = &k.z;
+      out[count] = &k.slope;
+      lanes[count++] = l;
     }
-    T[j] = 0.5 * (z + zm + h * derivative(z, u));
-    // Neville extrapolation to h -> 0 in powers of h^2.
+    if (count == 0) break;
+    derivatives(in, out, count, u);
+    for (int i = 0; i < count; ++i) {
+      const int l = lanes[i], j = level[l];
+      Chain& k = c[j];
+      if (k.m < k.n) {
+        State next = k.zm + 2 * k.h * k.slope;
+        k.zm = k.z;
+        k.z = next;
+        ++k.m;
+      } else {
+        T[j] = 0.5 * (k.z + k.zm + k.h * k.slope);
+        level[l] = j == kFirst[l] ? kSecond[l] : -1;
+      }
+    }
+  }
+  // Neville extrapolation to h -> 0 in powers of h^2, level after level.
+  for (int j = 0; j < kLevels; ++j) {
+    const int n = 2 * (j + 1);
     for (int k = j - 1; k >= 0; --k) {
       const double ratio = double(n) / (2 * (k + 1));
       T[k] = T[k + 1] + (T[k + 1] - T[k]) / (ratio * ratio - 1);

@@ -65,9 +65,14 @@ class TwoBodyRelative {
   std::array<double, 12> state() const;
   void set_state(const std::array<double, 12>& s);
 
- private:
+  // The integrator's right-hand side, public for the tests: y = [target r, v; rho,
+  // rho_dot] (inertial), u in LVLH axes.
   using State = Eigen::Matrix<double, 12, 1>;
   State derivative(const State& y, const Vec3& u_lvlh) const;
+  // out[l] = derivative(*in[l], u) for l < count, several lanes side by side (same bits).
+  void derivatives(const State* const* in, State* const* out, int count, const Vec3& u_lvlh) const;
+
+ private:
   State gbs(const State& y, const Vec3& u_lvlh, double h) const;
   GravityModel g_;
   Kepler target_;
