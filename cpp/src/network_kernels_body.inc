@@ -565,35 +565,65 @@ void paper_rates(const PaperRatePass& a) {
   for (; i < a.N; ++i) a.r[i] = paper_rate(a, a.r[i], a.s[i]);
 }
 
-// kParts vectors of rows from row i over the columns j0 .. j1 - 1 of one block.
-template <int kParts>
-inline void gemv_rows(const ColumnMajorProduct& a, long i, long j0, long j1) {
+// kParts vectors of rows from row i, over kBlocks consecutive column blocks of len
+// columns from j0. Each block's sum runs from 0 in ascending column order and is added to
+// out after the previous block's, as in Eigen's product; the blocks and row vectors are
+// independent chains, interleaved here so that the adds' latencies overlap.
+template <int kParts, int kBlocks>
+inline void gemv_rows(const ColumnMajorProduct& a, long i, long j0, long len) {
   typedef Lanes<double>::V V;
   constexpr long W = kWidth<double>;
-  V c[kParts];
-  for (int p = 0; p < kParts; ++p) c[p] = V{};
-  for (long j = j0; j < j1; ++j) {
-    const double b = a.x[j];
-    const double* col = a.A + j * a.rows + i;
-    for (int p = 0; p < kParts; ++p) c[p] = c[p] + load<V>(col + p * W) * b;
+  V c[kBlocks][kParts];
+  for (int k = 0; k < kBlocks; ++k)
+    for (int p = 0; p < kParts; ++p) c[k][p] = V{};
+  for (long t = 0; t < len; ++t) {
+    for (int k = 0; k < kBlocks; ++k) {
+      const long j = j0 + k * len + t;
+      const double b = a.x[j];
+      const double* col = a.A + j * a.rows + i;
+      for (int p = 0; p < kParts; ++p) c[k][p] = c[k][p] + load<V>(col + p * W) * b;
+    }
   }
-  for (int p = 0; p < kParts; ++p) store(a.out + i + p * W, load<V>(a.out + i + p * W) + c[p] * a.alpha);
+  for (int k = 0; k < kBlocks; ++k)
+    for (int p = 0; p < kParts; ++p) store(a.out + i + p * W, load<V>(a.out + i + p * W) + c[k][p] * a.alpha);
 }
 
-void gemv_add(const ColumnMajorProduct& a) {
+// Every row over kBlocks blocks of len columns from j0: eight vectors at a time, then the
+// remaining one to seven, then scalar rows.
+template <int kBlocks>
+void gemv_blocks(const ColumnMajorProduct& a, long j0, long len) {
   constexpr long W = kWidth<double>;
-  const long per_block = a.cols < 128 ? a.cols : (a.rows * static_cast<long>(sizeof(double)) < 32000 ? 16 : 4);
-  for (long j0 = 0; j0 < a.cols; j0 += per_block) {
-    const long j1 = j0 + per_block < a.cols ? j0 + per_block : a.cols;
-    long i = 0;
-    for (; i + 4 * W <= a.rows; i += 4 * W) gemv_rows<4>(a, i, j0, j1);
-    for (; i + W <= a.rows; i += W) gemv_rows<1>(a, i, j0, j1);
-    for (; i < a.rows; ++i) {
+  long i = 0;
+  constexpr int kParts = 8 / kBlocks;  // eight accumulators in all
+  for (; i + 8 * W <= a.rows; i += 8 * W)
+    for (int h = 0; h < kBlocks; ++h) gemv_rows<kParts, kBlocks>(a, i + h * kParts * W, j0, len);
+  switch ((a.rows - i) / W) {
+    case 7: gemv_rows<4, kBlocks>(a, i, j0, len), gemv_rows<3, kBlocks>(a, i + 4 * W, j0, len); break;
+    case 6: gemv_rows<3, kBlocks>(a, i, j0, len), gemv_rows<3, kBlocks>(a, i + 3 * W, j0, len); break;
+    case 5: gemv_rows<3, kBlocks>(a, i, j0, len), gemv_rows<2, kBlocks>(a, i + 3 * W, j0, len); break;
+    case 4: gemv_rows<4, kBlocks>(a, i, j0, len); break;
+    case 3: gemv_rows<3, kBlocks>(a, i, j0, len); break;
+    case 2: gemv_rows<2, kBlocks>(a, i, j0, len); break;
+    case 1: gemv_rows<1, kBlocks>(a, i, j0, len); break;
+    default: break;
+  }
+  i += ((a.rows - i) / W) * W;
+  for (; i < a.rows; ++i) {
+    for (int k = 0; k < kBlocks; ++k) {
       double c = 0;
-      for (long j = j0; j < j1; ++j) c = c + a.A[j * a.rows + i] * a.x[j];
+      for (long j = j0 + k * len; j < j0 + (k + 1) * len; ++j) c = c + a.A[j * a.rows + i] * a.x[j];
       a.out[i] = a.out[i] + c * a.alpha;
     }
   }
+}
+
+void gemv_add(const ColumnMajorProduct& a) {
+  const long per_block = a.cols < 128 ? a.cols : (a.rows * static_cast<long>(sizeof(double)) < 32000 ? 16 : 4);
+  long j0 = 0;
+  // Two full blocks at a time while there are two (Eigen's block order is kept: a row's
+  // first block is added before its second), then the last, possibly shorter, block.
+  for (; j0 + 2 * per_block <= a.cols; j0 += 2 * per_block) gemv_blocks<2>(a, j0, per_block);
+  for (; j0 < a.cols; j0 += per_block) gemv_blocks<1>(a, j0, per_block < a.cols - j0 ? per_block : a.cols - j0);
 }
 
 // Index of the first non-finite value, or -1. Checked every step, so the common all-finite

@@ -184,15 +184,19 @@ TEST_F(NetworkKernels, UnknownLevelIsAnInvalidArgument) {
 }
 
 // gemv_add against Eigen's own product, which it replaces: the same bits, column blocks
-// (128 columns and more) and the row tails (rows not a multiple of the lanes) included.
+// (128 columns and more, taken two at a time) and the row tails (rows not a multiple of
+// the lanes) included.
 TEST_F(NetworkKernels, GemvAddEqualsEigensProductAtEveryLevel) {
   std::mt19937_64 gen(11);
   std::normal_distribution<double> normal;
   for (const std::string& level : isa_levels()) {
     set_isa_level(level);
     const kernels::KernelSet& ks = kernels::active_kernels();
-    for (long rows : {2L, 3L, 5L, 12L, 17L, 350L})
-      for (long cols : {1L, 4L, 12L, 127L, 128L, 350L}) {
+    // Row counts for every remainder after the eight-vector chunks at each width; column
+    // counts with an even and an odd number of blocks (16 columns each; 4 from 4000 rows).
+    for (long rows : {2L, 3L, 5L, 9L, 12L, 17L, 29L, 33L, 64L, 350L, 4001L})
+      for (long cols : {1L, 4L, 12L, 127L, 128L, 136L, 144L, 350L}) {
+        if (rows > 1000 && cols > 12 && cols < 136) continue;  // keep the large case small
         Mat A(rows, cols);
         Vec x(cols), out(rows);
         for (long k = 0; k < A.size(); ++k) A.data()[k] = normal(gen);
