@@ -618,6 +618,7 @@ void gemv_blocks(const ColumnMajorProduct& a, long j0, long len) {
 }
 
 void gemv_add(const ColumnMajorProduct& a) {
+  if (a.cols <= 0) return;  // nothing to add (and a block of 0 columns would not advance)
   const long per_block = a.cols < 128 ? a.cols : (a.rows * static_cast<long>(sizeof(double)) < 32000 ? 16 : 4);
   long j0 = 0;
   // Two full blocks at a time while there are two (Eigen's block order is kept: a row's

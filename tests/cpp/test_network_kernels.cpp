@@ -195,7 +195,7 @@ TEST_F(NetworkKernels, GemvAddEqualsEigensProductAtEveryLevel) {
     // Row counts for every remainder after the eight-vector chunks at each width; column
     // counts with an even and an odd number of blocks (16 columns each; 4 from 4000 rows).
     for (long rows : {2L, 3L, 5L, 9L, 12L, 17L, 29L, 33L, 64L, 350L, 4001L})
-      for (long cols : {1L, 4L, 12L, 127L, 128L, 136L, 144L, 350L}) {
+      for (long cols : {0L, 1L, 4L, 12L, 127L, 128L, 136L, 144L, 350L}) {
         if (rows > 1000 && cols > 12 && cols < 136) continue;  // keep the large case small
         Mat A(rows, cols);
         Vec x(cols), out(rows);
