@@ -67,7 +67,7 @@ double Rng::normal_ziggurat() {
   const ZigguratTables& z = detail::ziggurat();
   auto draws = [this] { return next_u64(); };
   for (;;) {
-    const std::uint64_t bits = next_u64();
+    const std::uint64_t bits = xoshiro_next(s_);  // next_u64(), inlined
     const int layer = static_cast<int>(bits & 0x7F);
     const double u = 2.0 * unit_open(bits) - 1.0;
     if (std::abs(u) < z.ratio[layer]) return u * z.x[layer];
@@ -77,6 +77,13 @@ double Rng::normal_ziggurat() {
 }
 
 void Rng::fill_normal(double* out, long n) {
+  // A few normals (the plant's process and sensor noise, every step of every run): one at
+  // a time, the same stream (see the class comment) without the block's set-up.
+  constexpr long kOneAtATime = 16;
+  if (n < kOneAtATime) {
+    for (long i = 0; i < n; ++i) out[i] = normal_ziggurat();
+    return;
+  }
   constexpr long kBlock = 256;
   const ZigguratTables& z = detail::ziggurat();
   const detail::CandidateKernel kernel = detail::candidate_kernel();
