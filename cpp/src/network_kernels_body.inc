@@ -557,12 +557,33 @@ inline T paper_rate(const PaperRatePass& a, T r, T s) {
   return r + (((q1 + 2.0 * q2) + 2.0 * q3) + q4) / 6.0;
 }
 
-void paper_rates(const PaperRatePass& a) {
+// Branch-free: in the published rule's large networks about 40 % of the neurons fire a
+// step, at random, so a branch per neuron mispredicts often.
+long paper_fire_rates(const PaperRatePass& a) {
   typedef Lanes<double>::V V;
+  typedef Lanes<double>::I I;
   constexpr long W = kWidth<double>;
-  long i = 0;
-  for (; i + W <= a.N; i += W) store(a.r + i, paper_rate(a, load<V>(a.r + i), load<V>(a.s + i)));
-  for (; i < a.N; ++i) a.r[i] = paper_rate(a, a.r[i], a.s[i]);
+  long count = 0, i = 0;
+  for (; i + W <= a.N; i += W) {
+    I active;
+    for (int l = 0; l < W; ++l) active[l] = a.active[i + l];
+    const I fire = (load<V>(a.V + i) >= load<V>(a.T + i)) & (active != 0);  // NaN never fires
+    const V s = fire ? V{} + 1.0 : V{};
+    store(a.s + i, s);
+    store(a.r + i, paper_rate(a, load<V>(a.r + i), s));
+    for (int l = 0; l < W; ++l) {  // the index always written, the count advanced by 0 or 1
+      a.spikes[count] = static_cast<int>(i + l);
+      count -= fire[l];
+    }
+  }
+  for (; i < a.N; ++i) {
+    const bool fire = a.active[i] && a.V[i] >= a.T[i];
+    a.s[i] = fire ? 1.0 : 0.0;
+    a.r[i] = paper_rate(a, a.r[i], a.s[i]);
+    a.spikes[count] = static_cast<int>(i);
+    count += fire;
+  }
+  return count;
 }
 
 // kParts vectors of rows from row i, over kBlocks consecutive column blocks of len
@@ -652,7 +673,7 @@ long first_non_finite(const S* v, long n) {
 }
 
 extern const KernelSet kKernels;  // external linkage: network_kernels.cpp picks it
-const KernelSet kKernels = {kLevelName, &paper_voltages, &paper_rates, &gemv_add, &step_pass<double>, &spike_pass<double>, &step_pass<float>,
+const KernelSet kKernels = {kLevelName, &paper_voltages, &paper_fire_rates, &gemv_add, &step_pass<double>, &spike_pass<double>, &step_pass<float>,
                             &spike_pass<float>, &gram_column, &spike_gram, &deferred_pass<double>,
                             &deferred_pass<float>, &bound_search,
                             &first_non_finite<std::uint64_t, double>,

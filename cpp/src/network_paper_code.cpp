@@ -78,22 +78,19 @@ void SpikeCodingNetwork::step_paper_code(const Drive& d) {
   pass.sigma = sigma;
   pass.reset_self = reset_self_;
   kernels_->paper_voltages(pass);
-  const double* V = V_.data();
-  spikes_.clear();
-  for (long i = 0; i < N; ++i) {
-    s[i] = 0.0;
-    if (active_[i] && V[i] >= T_(i)) {
-      spikes_.push_back(static_cast<int>(i));
-      s[i] = 1.0;
-    }
-  }
+  // The threshold check and RK4 of r in one pass; the spikes in increasing neuron order.
+  spikes_.resize(static_cast<std::size_t>(N));  // within the capacity reserved for N
   kernels::PaperRatePass rates;
   rates.r = r_.data();
   rates.s = s;
+  rates.V = V_.data();
+  rates.T = T_.data();
+  rates.active = active_.data();
+  rates.spikes = spikes_.data();
   rates.N = N;
   rates.h = h;
   rates.lam = lam;
-  kernels_->paper_rates(rates);
+  spikes_.resize(static_cast<std::size_t>(kernels_->paper_fire_rates(rates)));
   y_.setZero();  // y = G r as Eigen evaluates it: zero, then the product added
   add_product(G_, r_, y_);
 }

@@ -132,6 +132,9 @@ void check_against_reference() {
     long spikes = 0;
     for (long k = 0; k < 300; ++k) {
       d.c = 2.0 * draws.normal_matrix(m, 1).col(0);
+      // Silenced neurons never fire: the first, one in the middle, the last (a partial
+      // group when N is not a multiple of the lanes).
+      if (k == 150) net.silence({0, static_cast<int>(v.N / 2), static_cast<int>(v.N - 1)});
       SpikeCodingNetwork::State ref = net.save();
       reference_step(u, d, ref);
       net.step(d, k);

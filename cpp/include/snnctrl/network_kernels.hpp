@@ -64,10 +64,17 @@ struct PaperVoltagePass {
   long N = 0;
   double h = 0, lam = 0, sigma = 0, reset_self = 0;
 };
-// r_i' = -lam r_i + s_i by RK4: q(x) = h (-lam x + s_i), stages as above.
+// The threshold check and the rates, in one pass: s_i = 1 where neuron i is active and
+// V_i >= T_i, else 0 (written to s, the indices of the s_i = 1 to spikes in increasing
+// order, their number returned); then r_i' = -lam r_i + s_i by RK4: q(x) = h (-lam x +
+// s_i), stages as above.
 struct PaperRatePass {
   double* r = nullptr;
-  const double* s = nullptr;
+  double* s = nullptr;
+  const double* V = nullptr;
+  const double* T = nullptr;
+  const char* active = nullptr;
+  int* spikes = nullptr;  // room for N
   long N = 0;
   double h = 0, lam = 0;
 };
@@ -150,7 +157,7 @@ struct BoundSearch {
 struct KernelSet {
   const char* name;
   void (*paper_voltages)(const PaperVoltagePass&);
-  void (*paper_rates)(const PaperRatePass&);
+  long (*paper_fire_rates)(const PaperRatePass&);
   void (*gemv_add)(const ColumnMajorProduct&);
   long (*step_f64)(const Panel<double>&, const StepPass<double>&);
   long (*spike_f64)(const Panel<double>&, const SpikePass<double>&);
