@@ -93,7 +93,7 @@ SpikeCodingNetwork::SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thre
   // Default 4 N + 100: an outlier of 200 sigma on the rendezvous needs about N / 2.
   cap_ = cfg_.max_spikes_per_step > 0 ? cfg_.max_spikes_per_step : static_cast<int>(std::min<long>(4 * N + 100, 1L << 30));
   // No growth in the loop (the paper-code step writes up to N spikes into it).
-  spikes_.reserve(static_cast<std::size_t>(std::max<long>(N, std::min<long>(cap_, 4 * N + 100))));
+  spikes_.reserve(static_cast<std::size_t>(cfg_.spike_mode == SpikeMode::PaperCode ? N : std::min<long>(cap_, 4 * N + 100)));
   if (cfg_.dense_reference) dense_GtG_ = G_.transpose() * G_;
   // Large float64 networks stream memory every pass: there Eigen's column-major products
   // over G^T (12 column streams) ran faster than the fused panel passes (docs/performance.md),
