@@ -1,5 +1,6 @@
 #include "snnctrl/orbit.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace snnctrl {
@@ -11,32 +12,50 @@ namespace {
 // once they are the same bits as the separate evaluations.
 struct Radius {
   double r2, rn, central;
-  Radius() = default;  // uninitialised: filled lane by lane in derivatives()
+  Radius() = default;  // uninitialised: filled lane by lane in derivative_lanes()
   Radius(const Vec3& r, double mu) : r2(r.squaredNorm()), rn(std::sqrt(r2)), central(-mu / (r2 * rn)) {}
 };
 
-Vec3 acceleration_at(const GravityModel& g, const Vec3& r, const Radius& R) {
+// Zonal J2 about the inertial z axis (out of line: the point-mass terms around its calls
+// stay small enough to inline).
+[[gnu::noinline]] Vec3 j2_acceleration(const GravityModel& g, const Vec3& r, const Radius& R) {
+  const double z2 = r.z() * r.z() / R.r2;
+  const double k = -1.5 * g.j2 * g.mu * g.body_radius * g.body_radius / (R.r2 * R.r2 * R.rn);
+  return k * Vec3(r.x() * (1 - 5 * z2), r.y() * (1 - 5 * z2), r.z() * (3 - 5 * z2));
+}
+
+// The point-mass helpers below are forced inline: derivative_lanes() calls them once per
+// lane, and out of line (GCC's choice) they added about 5 % to an orbit run's instructions.
+[[gnu::always_inline]] inline Vec3 acceleration_at(const GravityModel& g, const Vec3& r, const Radius& R) {
   Vec3 a = R.central * r;
-  if (g.j2 != 0) {
-    // Zonal J2 about the inertial z axis.
-    const double z2 = r.z() * r.z() / R.r2;
-    const double k = -1.5 * g.j2 * g.mu * g.body_radius * g.body_radius / (R.r2 * R.r2 * R.rn);
-    a += k * Vec3(r.x() * (1 - 5 * z2), r.y() * (1 - 5 * z2), r.z() * (3 - 5 * z2));
-  }
+  if (g.j2 != 0) a += j2_acceleration(g, r, R);
   return a;
 }
 
-Vec3 difference_at(const GravityModel& g, const Vec3& r, const Vec3& rho, const Radius& R) {
-  // |r + rho|^2 / |r|^2 = 1 + q; F = (1 + q)^{3/2} - 1 evaluated without cancellation.
-  const double q = rho.dot(rho + 2 * r) / R.r2;
-  const double F = q * (3 + 3 * q + q * q) / (1 + std::pow(1 + q, 1.5));
+// J2's part of the relative difference. It is small: its plain difference loses nothing
+// that matters.
+[[gnu::noinline]] Vec3 j2_difference(const GravityModel& g, const Vec3& r, const Vec3& rho) {
+  GravityModel central = g;
+  central.j2 = 0;
+  return (g.acceleration(r + rho) - central.acceleration(r + rho)) - (g.acceleration(r) - central.acceleration(r));
+}
+
+// |r + rho|^2 / |r|^2 = 1 + q.
+double relative_q(const Vec3& r, const Vec3& rho, const Radius& R) { return rho.dot(rho + 2 * r) / R.r2; }
+
+// difference_at from q and p = (1 + q)^{3/2} (split there so that several derivatives can
+// take their pow side by side).
+[[gnu::always_inline]] inline Vec3 difference_from(const GravityModel& g, const Vec3& r, const Vec3& rho, const Radius& R, double q, double p) {
+  // F = (1 + q)^{3/2} - 1 evaluated without cancellation.
+  const double F = q * (3 + 3 * q + q * q) / (1 + p);
   Vec3 d = R.central * (rho - (r + rho) * (F / (1 + F)));
-  if (g.j2 != 0) {
-    GravityModel central = g;
-    central.j2 = 0;  // J2's part is small: its plain difference loses nothing that matters
-    d += (g.acceleration(r + rho) - central.acceleration(r + rho)) - (g.acceleration(r) - central.acceleration(r));
-  }
+  if (g.j2 != 0) d += j2_difference(g, r, rho);
   return d;
+}
+
+Vec3 difference_at(const GravityModel& g, const Vec3& r, const Vec3& rho, const Radius& R) {
+  const double q = relative_q(r, rho, R);
+  return difference_from(g, r, rho, R, q, std::pow(1 + q, 1.5));
 }
 
 // The LVLH axes of lvlh_frame, keeping h = r x v, |h|, h / |h| and r / |r| for its rate.
@@ -46,11 +65,13 @@ struct Axes {
   double hn;
 };
 
-Axes lvlh_axes(const Kepler& t, const Radius& R) {
+// From r, h = r x v and |h| (computed apart so that several derivatives can take their
+// square roots side by side).
+[[gnu::always_inline]] inline Axes axes_from(const Vec3& r, const Vec3& h, double hn, const Radius& R) {
   Axes f;
-  f.h = t.r.cross(t.v);
-  f.hn = f.h.norm();
-  f.r_unit = R.r2 > 0 ? Vec3(t.r / R.rn) : t.r;  // Eigen's normalized()
+  f.h = h;
+  f.hn = hn;
+  f.r_unit = R.r2 > 0 ? Vec3(r / R.rn) : r;  // Eigen's normalized()
   f.h_unit = f.h / f.hn;
   const Vec3 z = -f.r_unit;
   const Vec3 y = -f.h_unit;  // (-h) / |h|: the same bits
@@ -58,6 +79,11 @@ Axes lvlh_axes(const Kepler& t, const Radius& R) {
   f.axes.col(1) = y;
   f.axes.col(2) = z;
   return f;
+}
+
+Axes lvlh_axes(const Kepler& t, const Radius& R) {
+  const Vec3 h = t.r.cross(t.v);
+  return axes_from(t.r, h, h.norm(), R);
 }
 
 }  // namespace
@@ -114,61 +140,52 @@ void TwoBodyRelative::set_x_lvlh(const Vec& x) {
   rho_dot_ = f.axes * x.tail<3>() + f.omega.cross(rho_);
 }
 
-TwoBodyRelative::State TwoBodyRelative::derivative(const State& y, const Vec3& u) const {
-  const Kepler t{y.segment<3>(0), y.segment<3>(3)};
-  const Vec3 rho = y.segment<3>(6);
-  const Radius R(t.r, g_.mu);
-  State d;
-  d.segment<3>(0) = t.v;
-  d.segment<3>(3) = acceleration_at(g_, t.r, R);
-  d.segment<3>(6) = y.segment<3>(9);
-  // Thrust fixed in the rotating LVLH frame: its inertial direction follows the target.
-  d.segment<3>(9) = difference_at(g_, t.r, rho, R) + lvlh_axes(t, R).axes * u;
-  return d;
-}
+namespace {
 
-// Several derivatives at once. One derivative is a chain of long latencies (square roots,
-// divisions, pow) with little work beside it, so each stage below runs for every lane
-// before the next stage and the core overlaps the lanes' chains. Every lane evaluates the
-// same expressions as derivative(), on the same values, so the bits are the same
-// (tests/cpp/test_orbit.cpp compares them). J2 takes derivative() lane by lane.
-void TwoBodyRelative::derivatives(const State* const* in, State* const* out, int count, const Vec3& u) const {
-  constexpr int kMax = 4;
-  if (g_.j2 != 0 || count > kMax) {
-    for (int l = 0; l < count; ++l) *out[l] = derivative(*in[l], u);
-    return;
-  }
-  Vec3 r[kMax], rho[kMax], h[kMax];
-  Radius R[kMax];
-  double q[kMax], p[kMax], hn[kMax];
+using State = TwoBodyRelative::State;
+constexpr int kMaxLanes = 4;
+
+// The derivatives of up to kMaxLanes states. One derivative is a chain of long latencies
+// (square roots, divisions, pow) with little work beside it, so each stage below runs for
+// every lane before the next stage and the core overlaps the lanes' chains; a lane's
+// values are the same whatever the other lanes hold (tests/cpp/test_orbit_lanes.cpp).
+void derivative_lanes(const GravityModel& g, const State* const* in, State* const* out, int count, const Vec3& u) {
+  Vec3 r[kMaxLanes], rho[kMaxLanes], h[kMaxLanes];
+  Radius R[kMaxLanes];
+  double q[kMaxLanes], p[kMaxLanes], hn[kMaxLanes];
   for (int l = 0; l < count; ++l) {
     r[l] = in[l]->segment<3>(0);
     rho[l] = in[l]->segment<3>(6);
-    R[l] = Radius(r[l], g_.mu);
+    R[l] = Radius(r[l], g.mu);
     h[l] = r[l].cross(Vec3(in[l]->segment<3>(3)));
   }
   for (int l = 0; l < count; ++l) {
-    q[l] = rho[l].dot(rho[l] + 2 * r[l]) / R[l].r2;
+    q[l] = relative_q(r[l], rho[l], R[l]);
     hn[l] = h[l].norm();
   }
   for (int l = 0; l < count; ++l) p[l] = std::pow(1 + q[l], 1.5);
   for (int l = 0; l < count; ++l) {
     State& d = *out[l];
     d.segment<3>(0) = in[l]->segment<3>(3);
-    d.segment<3>(3) = R[l].central * r[l];
+    d.segment<3>(3) = acceleration_at(g, r[l], R[l]);
     d.segment<3>(6) = in[l]->segment<3>(9);
-    // difference_at and lvlh_axes, as derivative() evaluates them.
-    const double F = q[l] * (3 + 3 * q[l] + q[l] * q[l]) / (1 + p[l]);
-    const Vec3 diff = R[l].central * (rho[l] - (r[l] + rho[l]) * (F / (1 + F)));
-    const Vec3 r_unit = R[l].r2 > 0 ? Vec3(r[l] / R[l].rn) : r[l];
-    const Vec3 z = -r_unit;
-    const Vec3 y = -Vec3(h[l] / hn[l]);
-    Mat3 axes;
-    axes.col(0) = y.cross(z);
-    axes.col(1) = y;
-    axes.col(2) = z;
-    d.segment<3>(9) = diff + axes * u;
+    // Thrust fixed in the rotating LVLH frame: its inertial direction follows the target.
+    d.segment<3>(9) = difference_from(g, r[l], rho[l], R[l], q[l], p[l]) + axes_from(r[l], h[l], hn[l], R[l]).axes * u;
   }
+}
+
+}  // namespace
+
+TwoBodyRelative::State TwoBodyRelative::derivative(const State& y, const Vec3& u) const {
+  const State* in = &y;
+  State d;
+  State* out = &d;
+  derivative_lanes(g_, &in, &out, 1, u);
+  return d;
+}
+
+void TwoBodyRelative::derivatives(const State* const* in, State* const* out, int count, const Vec3& u) const {
+  for (int l = 0; l < count; l += kMaxLanes) derivative_lanes(g_, in + l, out + l, std::min(kMaxLanes, count - l), u);
 }
 
 // One step of the extrapolated modified midpoint rule (Gragg-Bulirsch-Stoer) with the

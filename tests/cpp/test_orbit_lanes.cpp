@@ -1,7 +1,8 @@
 // The two-body integrator evaluates its derivatives several at a time (the GBS levels
-// side by side). These tests hold it to the plain form: each lane's derivative equals
-// derivative() bit for bit, and a step equals a level-after-level Gragg-Bulirsch-Stoer
-// written here from the textbook, bit for bit, with and without J2 and thrust.
+// side by side). These tests hold it to the plain form, bit for bit, with and without J2
+// and thrust: derivative() equals the right-hand side written here one expression after
+// the other, each lane of derivatives() equals derivative(), and a step equals a
+// level-after-level Gragg-Bulirsch-Stoer written here from the textbook.
 #include <gtest/gtest.h>
 
 #include <array>
@@ -42,6 +43,37 @@ State random_state(std::mt19937_64& gen, double separation) {
   return y;
 }
 
+// The right-hand side as plain expressions: gravity of the target, the relative difference
+// without cancellation (Battin's F(q)), the thrust turned from the LVLH axes.
+State reference_derivative(const GravityModel& g, const State& y, const Vec3& u) {
+  const Vec3 r = y.segment<3>(0), v = y.segment<3>(3), rho = y.segment<3>(6);
+  const double r2 = r.squaredNorm(), rn = std::sqrt(r2), central = -g.mu / (r2 * rn);
+  Vec3 a = central * r;
+  if (g.j2 != 0) {
+    const double z2 = r.z() * r.z() / r2;
+    const double k = -1.5 * g.j2 * g.mu * g.body_radius * g.body_radius / (r2 * r2 * rn);
+    a += k * Vec3(r.x() * (1 - 5 * z2), r.y() * (1 - 5 * z2), r.z() * (3 - 5 * z2));
+  }
+  const double q = rho.dot(rho + 2 * r) / r2;
+  const double F = q * (3 + 3 * q + q * q) / (1 + std::pow(1 + q, 1.5));
+  Vec3 diff = central * (rho - (r + rho) * (F / (1 + F)));
+  if (g.j2 != 0) {
+    GravityModel point = g;
+    point.j2 = 0;
+    diff += (g.acceleration(r + rho) - point.acceleration(r + rho)) - (g.acceleration(r) - point.acceleration(r));
+  }
+  const Vec3 h = r.cross(v);
+  const double hn = h.norm();
+  const Vec3 z = -(r2 > 0 ? Vec3(r / rn) : r), yaxis = -Vec3(h / hn);
+  Mat3 axes;
+  axes.col(0) = yaxis.cross(z);
+  axes.col(1) = yaxis;
+  axes.col(2) = z;
+  State d;
+  d << v, a, y.segment<3>(9), diff + axes * u;
+  return d;
+}
+
 // Level-after-level GBS with the sequence 2, 4, ..., 12 and Neville extrapolation.
 State reference_gbs(const TwoBodyRelative& p, const State& y0, const Vec3& u, double H) {
   constexpr int kLevels = 6;
@@ -75,22 +107,35 @@ State as_state(const std::array<double, 12>& s) {
 
 using namespace orbit_lanes_test;
 
+TEST(OrbitLanes, DerivativeEqualsThePlainExpressions) {
+  std::mt19937_64 gen(5);
+  for (bool j2 : {false, true}) {
+    const GravityModel g = gravity(j2);
+    const TwoBodyRelative p(g, orbit_at_periapsis(kMu, kRadius, 0.01, 0.5), x0_lvlh(100.0));
+    for (int trial = 0; trial < 200; ++trial) {
+      const State y = random_state(gen, std::pow(10.0, -2 + trial % 7));  // 1 cm .. 10 km
+      const Vec3 u(0.01 * (trial % 5 - 2), -0.02 * (trial % 3), 0.03);
+      ASSERT_TRUE(same_bits(p.derivative(y, u), reference_derivative(g, y, u))) << "j2 " << j2 << " trial " << trial;
+    }
+  }
+}
+
 TEST(OrbitLanes, EveryLaneEqualsTheSingleDerivative) {
   std::mt19937_64 gen(11);
   for (bool j2 : {false, true}) {
     const TwoBodyRelative p(gravity(j2), orbit_at_periapsis(kMu, kRadius, 0.01, 0.5), x0_lvlh(100.0));
     for (int trial = 0; trial < 200; ++trial) {
       const double separation = std::pow(10.0, -2 + trial % 7);  // 1 cm .. 10 km
-      State in[4], out[4];
-      const State* pin[4];
-      State* pout[4];
-      for (int l = 0; l < 4; ++l) {
+      State in[8], out[8];
+      const State* pin[8];
+      State* pout[8];
+      for (int l = 0; l < 8; ++l) {
         in[l] = random_state(gen, separation);
         pin[l] = &in[l];
         pout[l] = &out[l];
       }
       const Vec3 u(0.01 * (trial % 5 - 2), -0.02 * (trial % 3), 0.03);
-      const int count = 1 + trial % 4;
+      const int count = 1 + trial % 8;  // more than four: taken four at a time
       p.derivatives(pin, pout, count, u);
       for (int l = 0; l < count; ++l)
         ASSERT_TRUE(same_bits(out[l], p.derivative(in[l], u))) << "j2 " << j2 << " trial " << trial << " lane " << l;

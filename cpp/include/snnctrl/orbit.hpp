@@ -69,7 +69,8 @@ class TwoBodyRelative {
   // rho_dot] (inertial), u in LVLH axes.
   using State = Eigen::Matrix<double, 12, 1>;
   State derivative(const State& y, const Vec3& u_lvlh) const;
-  // out[l] = derivative(*in[l], u) for l < count, several lanes side by side (same bits).
+  // out[l] = derivative(*in[l], u) for l < count, several lanes side by side (the same
+  // bits as one at a time).
   void derivatives(const State* const* in, State* const* out, int count, const Vec3& u_lvlh) const;
 
  private:
