@@ -29,6 +29,11 @@ target_sources(snnctrl_core PRIVATE cpp/src/normal_kernels.cpp)
 target_sources(snnctrl_core PRIVATE cpp/src/network_paper_code.cpp)
 target_include_directories(snnctrl_core PUBLIC cpp/include)
 target_link_libraries(snnctrl_core PUBLIC Eigen3::Eigen)
+# Eigen's heap arrays on a cache-line boundary, as AlignedVector's (aligned_vector.hpp): at
+# malloc's 16 bytes the hot passes ran 13-16 % slower on unlucky heaps. PUBLIC, since an
+# Eigen array allocated in one target is freed in another: every target must agree. The
+# static (fixed-size) alignment stays Eigen's own, so no layout or operation changes.
+target_compile_definitions(snnctrl_core PUBLIC EIGEN_MAX_ALIGN_BYTES=64)
 target_compile_options(snnctrl_core PRIVATE -Wall -Wextra)
 # The network kernels, one file per instruction-set level, chosen at run time
 # (network_kernels.hpp). No FMA contraction: every level rounds the same.

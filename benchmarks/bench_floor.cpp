@@ -18,12 +18,29 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <new>
 #include <string>
 #include <vector>
 
 namespace {
 
 constexpr int kM = 12;  // rows of the stacked decoder G = [D; Dbar] (2 x 6 states)
+
+// The data arrays on a cache-line boundary, as the engine's (cpp/include/snnctrl/aligned_vector.hpp):
+// at malloc's 16 bytes, where the 32-byte loads split lines would depend on the heap.
+template <class T>
+struct LineAllocator {
+  typedef T value_type;
+  LineAllocator() = default;
+  template <class U>
+  LineAllocator(const LineAllocator<U>&) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{64})); }
+  void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t{64}); }
+  bool operator==(const LineAllocator&) const { return true; }
+  bool operator!=(const LineAllocator&) const { return false; }
+};
+template <class T>
+using Buffer = std::vector<T, LineAllocator<T>>;
 
 // ------------------------------------------------------------------ timing
 double cpu_now() {
@@ -298,10 +315,10 @@ long spike_pass_read_only(const Real* G, long N, const double* s, const double* 
 }
 
 template <class Real>
-std::vector<Real> random_decoder(long N, double scale, std::uint64_t seed) {
+Buffer<Real> random_decoder(long N, double scale, std::uint64_t seed) {
   Xoshiro g(seed);
   Ziggurat z;
-  std::vector<Real> G(static_cast<std::size_t>(kM) * N);
+  Buffer<Real> G(static_cast<std::size_t>(kM) * N);
   for (auto& v : G) v = static_cast<Real>(scale * z(g));
   return G;
 }
@@ -349,12 +366,12 @@ inline void lyapunov_step(const double* Phi, const double* Qd, double* P) {
     }
 }
 
-double compute_floor_run(long N, long steps, long spikes, const std::vector<double>& G, std::uint64_t seed) {
+double compute_floor_run(long N, long steps, long spikes, const Buffer<double>& G, std::uint64_t seed) {
   Xoshiro rng(seed);
   Xoshiro4 lanes(rng);
   Ziggurat zig;
   SmallDense d(rng);
-  std::vector<double> m(N, -1.0), b(N), noise(N);
+  Buffer<double> m(N, -1.0), b(N), noise(N);
   for (long j = 0; j < N; ++j) b[j] = -1e-4 * (1.0 + rng.uniform());  // (e^{-lam h} - 1) T_j
   const double a = std::exp(-1e-4), el = a, phi = 0.1, psi = 0.1, sigma = 1e-8, reset = 1e-6;
   double checksum = 0.0, best = 0.0, gi[kM], n6[6];
@@ -401,7 +418,7 @@ double compute_floor_run(long N, long steps, long spikes, const std::vector<doub
 }
 
 int run_compute(long N, long steps, long spikes, int repeats) {
-  const std::vector<double> G = random_decoder<double>(N, 0.01, 1);
+  const Buffer<double> G = random_decoder<double>(N, 0.01, 1);
   double sink = 0.0;
   sink += compute_floor_run(N, steps, spikes, G, 7);  // warm-up
   const Times t = time_repeats(repeats, [&] { sink += compute_floor_run(N, steps, spikes, G, 7); });
@@ -442,7 +459,7 @@ int run_stream(long N, int repeats) {
 template <class Real>
 void traffic_passes(long N, int repeats, Times& drive, Times& spike, double& sink) {
   const auto G = random_decoder<Real>(N, 0.01, 1);
-  std::vector<double> m(N, -1e-3);
+  Buffer<double> m(N, -1e-3);
   double g[kM], s[kM], best = 0.0;
   for (int c = 0; c < kM; ++c) g[c] = 1e-6 * (c + 1), s[c] = 1e-6 * (kM - c);
   const double a = std::exp(-1e-4), t0 = 1e-4, inv_div = 0.5;
@@ -474,7 +491,7 @@ int run_check() {
   const auto G = random_decoder<double>(N, 0.3, 3);
   auto col = [&](long j, int c) { return G[c * N + j]; };
   Xoshiro rng(5);
-  std::vector<double> m(N), b(N), noise(N), m_ref;
+  Buffer<double> m(N), b(N), noise(N), m_ref;
   for (long j = 0; j < N; ++j) m[j] = rng.uniform() - 0.9, b[j] = -0.01 * rng.uniform(), noise[j] = rng.uniform();
   double g[kM], gi[kM];
   for (int c = 0; c < kM; ++c) g[c] = rng.uniform() - 0.3;
@@ -505,7 +522,7 @@ int run_check() {
   }
   failures += arg2 != ref_arg;
   // read-only pass with s = gi against the written margins of the previous pass
-  std::vector<double> before(m_ref);
+  Buffer<double> before(m_ref);
   for (long j = 0; j < N; ++j) {
     double dot = 0.0;
     for (int c = 0; c < kM; ++c) dot += col(j, c) * gi[c];
@@ -514,7 +531,7 @@ int run_check() {
   const long arg3 = spike_pass_read_only(G.data(), N, gi, before.data(), best);
   failures += arg3 != ref_arg;
   // minimal-traffic drive pass: threshold from the column
-  std::vector<double> m2(N, 0.1), m2_ref(N, 0.1);
+  Buffer<double> m2(N, 0.1), m2_ref(N, 0.1);
   drive_pass_min_traffic(G.data(), N, g, a, 0.2, 0.5, m2.data(), best);
   for (long j = 0; j < N; ++j) {
     double dot = 0.0, sq = 0.0;

@@ -34,9 +34,9 @@ constexpr S kNeverFires = std::numeric_limits<S>::infinity();
 
 // G (m x N) in the block layout of network_kernels.hpp, padding lanes zero.
 template <class S>
-std::vector<S> decoder_panel(const Mat& G) {
+AlignedVector<S> decoder_panel(const Mat& G) {
   const long N = G.cols(), m = G.rows(), L = kernels::kLanes;
-  std::vector<S> panel(static_cast<std::size_t>((N + L - 1) / L * m * L), S(0));
+  AlignedVector<S> panel(static_cast<std::size_t>((N + L - 1) / L * m * L), S(0));
   for (long k = 0; k < N; ++k)
     for (long j = 0; j < m; ++j) panel[static_cast<std::size_t>(((k / L) * m + j) * L + k % L)] = static_cast<S>(G(j, k));
   return panel;
@@ -52,7 +52,7 @@ long step_kernel(const kernels::KernelSet& k, const kernels::Panel<float>& p, co
 // The fused step pass at precision S: V = V ea + G^T w [+ rate_gain r] [+ noise_gain noise], r = r el.
 // (float64 with deferred spikes: their pass, the pending spikes applied first.)
 template <class S>
-long impulse_step_pass(const kernels::KernelSet& k, const std::vector<S>& panel, int m, S* V, const S* T, Vec& r,
+long impulse_step_pass(const kernels::KernelSet& k, const AlignedVector<S>& panel, int m, S* V, const S* T, Vec& r,
                        const S* w, double ea, double el, double rate_gain, const double* noise, double noise_gain,
                        DeferredSpikes<S>* deferred = nullptr) {
   kernels::StepPass<S> a;

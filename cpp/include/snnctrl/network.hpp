@@ -8,6 +8,7 @@
 #pragma once
 #include <vector>
 
+#include "snnctrl/aligned_vector.hpp"
 #include "snnctrl/network_deferred.hpp"
 #include "snnctrl/network_kernels.hpp"
 #include "snnctrl/lane_rng.hpp"
@@ -136,10 +137,10 @@ class SpikeCodingNetwork {
   // Impulse mode's hot loop (network_kernels.hpp): G in blocks of kernels::kLanes neurons,
   // thresholds with +inf for silenced neurons, in the precision of the voltages.
   const kernels::KernelSet* kernels_;
-  std::vector<double> panel64_;
-  std::vector<double> gram_;     // Gram columns of the neurons that spiked (gram_max_neurons)
+  AlignedVector<double> panel64_;
+  AlignedVector<double> gram_;     // Gram columns of the neurons that spiked (gram_max_neurons)
   std::vector<long> gram_slot_;  // where neuron i's column starts in gram_, or -1
-  std::vector<float> panel32_, V32_, T32_, w32_, g32_;
+  AlignedVector<float> panel32_, V32_, T32_, w32_, g32_;
   Vec T_eff_;
   double dt_, a_, kappa_, reset_self_;
   Vec V_, r_;  // V_: float64 voltages (float32 mode: V32_ instead, V_ only gives the shape)

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "snnctrl/aligned_vector.hpp"
 #include "snnctrl/network_kernels.hpp"
 #include "snnctrl/types.hpp"
 
@@ -53,14 +54,14 @@ class DeferredSpikes {
   S reset_ = 0;
   double g_max_ = 0, t_max_ = 0;
   bool possible_ = false;  // decoder and thresholds small enough for float bounds
-  std::vector<unsigned char> bound_;
-  std::vector<S> pending_;                    // columns of the pending spikes, m each
+  AlignedVector<unsigned char> bound_;
+  AlignedVector<S> pending_;                  // columns of the pending spikes, m each
   std::vector<std::int64_t> pending_neuron_;  // their neurons, in spike order
   Vec sum_;                                   // the pending columns' sum
   double l1_ = 0;                             // sum of the pending columns' 1-norms
-  std::vector<float> sum32_;
+  AlignedVector<float> sum32_;
   std::vector<long> listed_;
-  std::vector<float> upper_;
+  AlignedVector<float> upper_;
   double abs_max_ = 0;  // of the voltages after the last pass
   bool usable_ = false;  // the last pass left no NaN and no |V| above 1e30
 };
