@@ -30,7 +30,7 @@ target_sources(snnctrl_core PRIVATE cpp/src/network_paper_code.cpp)
 target_include_directories(snnctrl_core PUBLIC cpp/include)
 target_link_libraries(snnctrl_core PUBLIC Eigen3::Eigen)
 # Eigen's heap arrays on a cache-line boundary, as AlignedVector's (aligned_vector.hpp): at
-# malloc's 16 bytes the hot passes ran 13-16 % slower on unlucky heaps. PUBLIC, since an
+# malloc's 16 bytes the hot passes ran 12-17 % slower on unlucky heaps. PUBLIC, since an
 # Eigen array allocated in one target is freed in another: every target must agree. The
 # static (fixed-size) alignment stays Eigen's own, so no layout or operation changes.
 target_compile_definitions(snnctrl_core PUBLIC EIGEN_MAX_ALIGN_BYTES=64)

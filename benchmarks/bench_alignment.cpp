@@ -15,27 +15,26 @@
 #include <string>
 #include <vector>
 
+#include "snnctrl/aligned_vector.hpp"
 #include "snnctrl/network_kernels.hpp"
 
 namespace {
 
 using snnctrl::kernels::kLanes;
 
-// The arrays of one configuration, each `offset` bytes past a 64-byte boundary.
+// The arrays of one configuration, each `offset` bytes (a multiple of 8) past a cache line.
 struct Arrays {
-  std::vector<std::vector<double>> storage;
+  std::vector<snnctrl::AlignedVector<double>> storage;  // moving one keeps its buffer
   double *panel = nullptr, *V = nullptr, *r = nullptr, *T = nullptr, *noise = nullptr, *w = nullptr, *g = nullptr;
 
   double* take(std::size_t n, int offset) {
-    storage.emplace_back(n + 16);
-    char* base = reinterpret_cast<char*>(storage.back().data());
-    const std::size_t to_line = (64 - reinterpret_cast<std::uintptr_t>(base) % 64) % 64;
-    return reinterpret_cast<double*>(base + to_line + offset);
+    const std::size_t skip = static_cast<std::size_t>(offset) / sizeof(double);
+    storage.emplace_back(n + skip);
+    return storage.back().data() + skip;
   }
 
   Arrays(long N, int m, int offset) {
     const long blocks = (N + kLanes - 1) / kLanes;
-    storage.reserve(8);
     panel = take(blocks * m * kLanes, offset);
     V = take(N, offset);
     r = take(N, offset);

@@ -138,7 +138,7 @@ class SpikeCodingNetwork {
   // thresholds with +inf for silenced neurons, in the precision of the voltages.
   const kernels::KernelSet* kernels_;
   AlignedVector<double> panel64_;
-  AlignedVector<double> gram_;     // Gram columns of the neurons that spiked (gram_max_neurons)
+  AlignedVector<double> gram_;   // Gram columns of the neurons that spiked (gram_max_neurons)
   std::vector<long> gram_slot_;  // where neuron i's column starts in gram_, or -1
   AlignedVector<float> panel32_, V32_, T32_, w32_, g32_;
   Vec T_eff_;
