@@ -1,14 +1,17 @@
 // Times snnctrl::simulate on a scenario in the core's text form (Scenario.to_text()
 // in Python), without Python: bench_core SCENARIO.txt METHOD SEED REPEATS.
 // Prints one JSON line: every wall time (s, measured here and by the core), spikes.
+// GRAM_MAX=n in the environment sets gram_max_neurons (0: no Gram columns), to time both paths.
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 #include <vector>
 
 #include "snnctrl/closed_loop.hpp"
+#include "snnctrl/network.hpp"
 #include "snnctrl/scenario_io.hpp"
 
 int main(int argc, char** argv) {
@@ -16,6 +19,7 @@ int main(int argc, char** argv) {
     std::cerr << "usage: bench_core SCENARIO.txt METHOD SEED REPEATS\n";
     return 2;
   }
+  if (const char* g = std::getenv("GRAM_MAX")) snnctrl::set_gram_max_neurons(std::atol(g));
   std::ifstream f(argv[1]);
   if (!f) {
     std::cerr << "cannot read " << argv[1] << "\n";

@@ -67,8 +67,9 @@ struct ArgMax {
     for (int l = 0; l < kWidth<S>; ++l) v[l] = l;
     return v;
   }
-  void add(V margin, long first) {
-    const I idx = iota + static_cast<typename Lanes<S>::Index>(first);
+  void add(V margin, long first) { add_at(margin, iota + static_cast<typename Lanes<S>::Index>(first)); }
+  // The same with the lanes' indices given (a loop that carries them in a vector).
+  void add_at(V margin, I idx) {
     const auto gt = margin > best;
     best = gt ? margin : best;
     index = gt ? idx : index;
@@ -264,20 +265,40 @@ void gram_column(const Panel<double>& p, const double* g, double* out) {
 
 long spike_gram(const GramSpikePass& a) {
   typedef Lanes<double>::V V;
+  typedef Lanes<double>::I I;
   constexpr long W = kWidth<double>;
+  // kGramChains arg-max accumulators over consecutive vectors, merged at the end (the
+  // per-lane first index of the largest margin, then the smallest index of the largest:
+  // the same neuron as one accumulator). One accumulator is a compare-and-blend chain
+  // through every vector; four run side by side (2.1x at N = 350, docs/performance.md).
+  constexpr long kGramChains = 4;
   double* Vp = a.V;  // locals: through `a` they were reloaded after every store to V
   const double *Tp = a.T, *col = a.col;
   const long N = a.N;
-  ArgMax<double> am;
+  ArgMax<double> am[kGramChains];
+  I index = ArgMax<double>::make_iota();
+  const I next = I{} + static_cast<Lanes<double>::Index>(W);
   long i = 0;
+  for (; i + kGramChains * W <= N; i += kGramChains * W) {
+    for (long c = 0; c < kGramChains; ++c) {
+      const long o = i + c * W;
+      const V v = load<V>(Vp + o) - load<V>(col + o);
+      const V t = load<V>(Tp + o);
+      store(Vp + o, v);
+      am[c].add_at(v - t, index);
+      index += next;
+    }
+  }
   for (; i + W <= N; i += W) {
     const V v = load<V>(Vp + i) - load<V>(col + i);
     const V t = load<V>(Tp + i);
     store(Vp + i, v);
-    am.add(v - t, i);
+    am[0].add_at(v - t, index);
+    index += next;
   }
+  for (long c = 1; c < kGramChains; ++c) am[0].merge(am[c]);
   // The lanes' result, then the last N mod W neurons (higher indices: a tie keeps the lanes').
-  long best = am.result();
+  long best = am[0].result();
   double best_margin = best >= 0 ? Vp[best] - Tp[best] : 0.0;
   for (; i < N; ++i) {
     Vp[i] = Vp[i] - col[i];

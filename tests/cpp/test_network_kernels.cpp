@@ -1,5 +1,6 @@
 // The fused kernels of network_kernels.hpp at every instruction-set level against a
 // plain scalar loop doing the documented operations in the documented order: bit for bit.
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -162,6 +163,34 @@ TEST_F(NetworkKernels, EveryLevelMatchesTheScalarDefinitionBitForBit) {
           check_level<double>(ks, N, m, extras);
           check_level<float>(ks, N, m, extras);
         }
+  }
+}
+
+// The Gram spike pass keeps several arg-max chains side by side: a tie between neurons in
+// different chains and lanes must still go to the smallest index, as one chain gives.
+TEST_F(NetworkKernels, GramSpikeTiesAcrossChainsGoToTheSmallestIndex) {
+  std::mt19937_64 gen(5);
+  std::uniform_real_distribution<double> uniform(-1.0, 0.5);
+  for (const std::string& level : isa_levels()) {
+    set_isa_level(level);
+    const kernels::KernelSet& ks = kernels::active_kernels();
+    for (long N : {16L, 17L, 35L, 64L, 350L}) {
+      const std::vector<std::vector<long>> ties = {{5, 2}, {13, 6, 9}, {N - 1, 3}, {N - 1, N - 2}, {11, 7, 15, 4}};
+      for (const std::vector<long>& tie : ties) {
+        std::vector<double> V(N), T(N, 1.0), col(N);
+        for (long k = 0; k < N; ++k) V[k] = 1.0 + uniform(gen), col[k] = 0.25 * uniform(gen);
+        for (long k : tie) V[k] = 3.0, col[k] = 0.5;  // the same largest margin, 1.5
+        std::vector<double> expect_V(N);
+        for (long k = 0; k < N; ++k) expect_V[k] = V[k] - col[k];
+        kernels::GramSpikePass a;
+        a.V = V.data();
+        a.T = T.data();
+        a.col = col.data();
+        a.N = N;
+        EXPECT_EQ(ks.spike_gram_f64(a), *std::min_element(tie.begin(), tie.end())) << level << " N " << N;
+        EXPECT_EQ(V, expect_V) << level << " N " << N;
+      }
+    }
   }
 }
 
