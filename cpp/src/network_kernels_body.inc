@@ -530,7 +530,8 @@ inline double load_or_zero<double>(const double* p, long i) {
   return p ? p[i] : 0.0;
 }
 
-template <bool kNoisy, bool kSpiked>
+// kNoisy: the four stage draws; kOneDraw: the noise-free stages plus one draw.
+template <bool kNoisy, bool kSpiked, bool kOneDraw = false>
 void paper_voltages_of(const PaperVoltagePass& a) {
   typedef Lanes<double>::V V;
   constexpr long W = kWidth<double>;
@@ -541,10 +542,11 @@ void paper_voltages_of(const PaperVoltagePass& a) {
   auto group = [&](auto zero, long i) {
     typedef decltype(zero) T;
     const T v = load_or_zero<T>(a.V, i);
-    const T out = paper_voltage<kNoisy, kSpiked, T>(
+    T out = paper_voltage<kNoisy, kSpiked, T>(
         a, v, load_or_zero<T>(a.drive, i), load_or_zero<T>(kSpiked ? a.s : nullptr, i), load_or_zero<T>(xi[0], i),
         load_or_zero<T>(xi[1], i), load_or_zero<T>(xi[2], i), load_or_zero<T>(xi[3], i),
         load_or_zero<T>(kSpiked ? a.gts : nullptr, i));
+    if (kOneDraw) out = out + a.one_draw_gain * load_or_zero<T>(a.xi, i);
     if constexpr (sizeof(T) == sizeof(double))
       a.V[i] = out;
     else
@@ -557,7 +559,12 @@ void paper_voltages_of(const PaperVoltagePass& a) {
 
 void paper_voltages(const PaperVoltagePass& a) {
   const bool noisy = a.xi != nullptr, spiked = a.gts != nullptr;
-  if (noisy && spiked)
+  if (noisy && a.one_draw) {
+    if (spiked)
+      paper_voltages_of<false, true, true>(a);
+    else
+      paper_voltages_of<false, false, true>(a);
+  } else if (noisy && spiked)
     paper_voltages_of<true, true>(a);
   else if (noisy)
     paper_voltages_of<true, false>(a);

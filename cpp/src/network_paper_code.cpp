@@ -3,6 +3,7 @@
 // instruction-set level (network_kernels.hpp), no temporaries: every element sees the
 // same IEEE operations in the same order as the Eigen expressions it replaces (tests/cpp/test_network_paper_code.cpp keeps those as the reference).
 #include <algorithm>
+#include <cmath>
 
 #include "snnctrl/network.hpp"
 #include "snnctrl/network_kernels.hpp"
@@ -39,19 +40,31 @@ void spike_column_sum(const Mat& G, const double* s, Vec& out, Vec& block) {
 
 }  // namespace
 
+double paper_one_draw_gain(double h, double lam, double sigma) {
+  // RK4 of V' = -lam V + c + sigma xi_i with xi_i fresh at stage i adds
+  // h sigma (w1 xi_1 + w2 xi_2 + w3 xi_3 + w4 xi_4) to V (z = h lam); independent
+  // standard normals sum to a normal of variance w1^2 + w2^2 + w3^2 + w4^2.
+  const double z = h * lam;
+  const double w1 = 1.0 / 6 - z / 6 + z * z / 12 - z * z * z / 24, w2 = 1.0 / 3 - z / 6 + z * z / 12,
+               w3 = 1.0 / 3 - z / 6, w4 = 1.0 / 6;
+  return h * sigma * std::sqrt(w1 * w1 + w2 * w2 + w3 * w3 + w4 * w4);
+}
+
 void SpikeCodingNetwork::step_paper_code(const Drive& d) {
   // Published code: s held from the previous threshold check, r frozen in the RK4 of V,
-  // a fresh noise draw at every stage, then RK4 of r' = -lambda r + s.
+  // a fresh noise draw at every stage (paper_noise = stage-draws; one-draw: one draw of
+  // their summed variance, equal in law), then RK4 of r' = -lambda r + s.
   const double h = dt_, lam = cfg_.lam, sigma = cfg_.voltage_noise;
   const long N = V_.size();
-  const bool noisy = sigma > 0;
+  const bool noisy = sigma > 0, one_draw = cfg_.paper_noise == PaperNoise::OneDraw;
+  const long draws = one_draw ? N : 4 * N;
   // Scratch kept by the network (no allocation after the first step): the drive, G^T G s,
   // G s and a block sum as Eigen vectors; s and the noise.
   paper_drive_.setZero(N);
   add_drive(d, 1.0, 1.0, paper_drive_);
-  paper_scratch_.resize(noisy ? 5 * N : N);
+  paper_scratch_.resize(noisy ? N + draws : N);
   double* s = paper_scratch_.data();
-  double* xi = s + N;  // the four stages' noise, drawn in stage order
+  double* xi = s + N;  // the step's draw, or the four stages' in stage order
   Eigen::Map<Vec> s_v(s, N);
   s_v.setZero();
   for (int i : spikes_) s[i] = 1.0;
@@ -64,7 +77,7 @@ void SpikeCodingNetwork::step_paper_code(const Drive& d) {
       paper_gts_.noalias() = G_.transpose() * paper_gs_;
     }
   }
-  if (noisy) rng_.fill_normal(xi, 4 * N);  // stage k's N normals at xi + k N
+  if (noisy) rng_.fill_normal(xi, draws);  // stage k's N normals at xi + k N
   // The RK4 stages at the network's instruction-set level (network_kernels.hpp).
   kernels::PaperVoltagePass pass;
   pass.V = V_.data();
@@ -77,6 +90,8 @@ void SpikeCodingNetwork::step_paper_code(const Drive& d) {
   pass.lam = lam;
   pass.sigma = sigma;
   pass.reset_self = reset_self_;
+  pass.one_draw = one_draw;
+  pass.one_draw_gain = one_draw ? paper_one_draw_gain(h, lam, sigma) : 0.0;
   kernels_->paper_voltages(pass);
   // The threshold check and RK4 of r in one pass; the spikes in increasing neuron order.
   spikes_.resize(static_cast<std::size_t>(N));  // within the capacity reserved for N

@@ -73,6 +73,8 @@ void Scenario::validate() const {
   if (n.max_spikes_per_step < 0) throw InvalidArgument("network.max_spikes_per_step", "must be >= 0");
   if (n.precision == Precision::Float32 && n.spike_mode != SpikeMode::Impulse)
     throw InvalidArgument("network.precision", "float32 is a mode of spike_mode = \"impulse\" only");
+  if (n.paper_noise != PaperNoise::OneDraw && n.spike_mode != SpikeMode::PaperCode)
+    throw InvalidArgument("network.paper_noise", "stage-draws is a mode of spike_mode = \"paper-code\" only");
   if (n.state_scale.size() != 0) {
     require_shape(n.state_scale, nx, 1, "network.state_scale");
     if (!n.state_scale.allFinite() || n.state_scale.minCoeff() <= 0)

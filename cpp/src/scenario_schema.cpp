@@ -190,6 +190,10 @@ std::vector<FieldInfo> make_fields() {
       choice("network", "precision", kPrecisionNames, [](Scenario& s) -> Precision& { return s.network.precision; },
              "voltages and decoder of the spike loop; `float32`: half the memory traffic, not bit-equal to float64 "
              "(spike_mode = impulse only; docs/performance.md)"),
+      choice("network", "paper_noise", kPaperNoiseNames, [](Scenario& s) -> PaperNoise& { return s.network.paper_noise; },
+             "spike_mode = paper-code: `one-draw`, one voltage-noise draw a step with the four RK4 stages' combined "
+             "variance (equal in law, a quarter of the draws); `stage-draws`: a fresh draw at every stage, as the "
+             "published code"),
       field("network", "state_scale", T::Vector, none,
             "network coordinates x / scale (improved design); `\"auto\"`: from the filter's steady-state "
             "error and the state's range, and Dbar drawn with D_scale (theory.md section 9)",

@@ -1,5 +1,6 @@
 // step_paper_code (one fused pass per RK4 stage) against the Eigen expressions it
-// replaced, written out here as the reference: the same numbers bit for bit.
+// replaced, written out here as the reference: the same numbers bit for bit, with the
+// published code's four stage draws and with one draw a step (network.paper_noise).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -51,12 +52,13 @@ void reference_step(const NetSetup& u, const Drive& d, SpikeCodingNetwork::State
   }
   LaneRng rng(0, Stream::NetworkNoise);
   rng.set_state(st.rng);
-  const double sigma = cfg.voltage_noise;
-  Mat xi(N, 4);  // the step's 4 N normals in one call, column k for stage k
-  if (sigma > 0) rng.fill_normal(xi.data(), 4 * N);
+  const bool one_draw = cfg.paper_noise == PaperNoise::OneDraw;
+  const double sigma = cfg.voltage_noise, stage_sigma = one_draw ? 0.0 : sigma;
+  Mat xi(N, one_draw ? 1 : 4);  // the step's normals in one call, column k for stage k
+  if (sigma > 0) rng.fill_normal(xi.data(), xi.size());
   auto f = [&](const Vec& v, int stage) -> Vec {
     Vec out = -lam * v + drive;
-    if (sigma > 0) out += sigma * xi.col(stage);
+    if (stage_sigma > 0) out += stage_sigma * xi.col(stage);
     return out;
   };
   Vec& V = st.V;
@@ -65,6 +67,7 @@ void reference_step(const NetSetup& u, const Drive& d, SpikeCodingNetwork::State
   const Vec k3 = h * f(V + 0.5 * k2, 2);
   const Vec k4 = h * f(V + k3, 3);
   V += (k1 + 2 * k2 + 2 * k3 + k4) / 6.0;
+  if (one_draw && sigma > 0) V += paper_one_draw_gain(h, lam, sigma) * xi.col(0);
   st.spikes.clear();
   s.setZero();
   for (long i = 0; i < N; ++i)
@@ -91,6 +94,7 @@ void expect_bitwise(const Vec& a, const Vec& b, const char* what, long step) {
 struct Variant {
   bool dense, noisy, boerlin, compensated, held;
   int N;
+  PaperNoise noise = PaperNoise::StageDraws;
 };
 
 // Restores the instruction-set level a test switched.
@@ -109,6 +113,10 @@ void check_against_reference() {
       {false, true, true, true, true, 33},
       {true, true, false, false, true, 24},
       {true, false, true, false, false, 24},
+      {false, true, false, false, false, 350, PaperNoise::OneDraw},
+      {false, true, false, false, false, 41, PaperNoise::OneDraw},
+      {false, true, true, true, true, 33, PaperNoise::OneDraw},
+      {true, true, false, false, true, 24, PaperNoise::OneDraw},
   };
   for (const Variant& v : variants) {
     NetSetup u;
@@ -121,6 +129,7 @@ void check_against_reference() {
     u.cfg.fast_weights = v.boerlin ? FastWeights::Boerlin : FastWeights::PaperCode;
     u.cfg.leak = v.compensated ? VoltageLeak::Compensated : VoltageLeak::Leaky;
     u.cfg.dense_reference = v.dense;
+    u.cfg.paper_noise = v.noise;
     Rng draws(3, Stream::DecoderD);
     u.G = 0.1 * draws.normal_matrix(m, v.N);
     u.T = spike_thresholds(u.G, u.cfg.lam, u.cfg.mu, u.cfg.nu, 2.0);
@@ -161,4 +170,25 @@ TEST_F(NetworkPaperCode, StepEqualsTheEigenReferenceBitForBitAtEveryLevel) {
     set_isa_level(level);  // networks built from here on use it
     check_against_reference();
   }
+}
+
+// The one-draw gain against the stage weights read off the RK4 itself: V_new is linear in
+// the stage draws, so stage i's weight is V_new for xi = e_i (V = 0, no drive), and one
+// draw of h sigma sqrt(sum w_i^2) has the law of the four (independent standard normals).
+TEST(NetworkPaperCodeNoise, OneDrawGainIsTheFourStageDrawsStandardDeviation) {
+  for (double h : {0.05, 0.01, 0.5})
+    for (double lam : {0.0, 0.023, 1.0, 3.0}) {
+      const double sigma = 0.7;
+      double sum_sq = 0;
+      for (int i = 0; i < 4; ++i) {
+        auto f = [&](double v, int stage) { return h * (-lam * v + sigma * (stage == i ? 1.0 : 0.0)); };
+        const double k1 = f(0.0, 0), k2 = f(0.5 * k1, 1), k3 = f(0.5 * k2, 2), k4 = f(k3, 3);
+        const double w = (k1 + 2 * k2 + 2 * k3 + k4) / 6.0;
+        sum_sq += w * w;
+      }
+      EXPECT_NEAR(paper_one_draw_gain(h, lam, sigma), std::sqrt(sum_sq), 1e-14 * std::sqrt(sum_sq))
+          << "h " << h << " lambda " << lam;
+    }
+  // The rendezvous preset's z = h lambda is small: the variance is then 10/36 (h sigma)^2.
+  EXPECT_NEAR(paper_one_draw_gain(0.05, 0.0, 1.0), 0.05 * std::sqrt(10.0 / 36.0), 1e-15);
 }

@@ -159,8 +159,10 @@ TEST(ScenarioSchema, EveryScalarRowHasAMemberAndRoundTrips) {
     if (f.type == FieldType::Bool) v = CV::boolean(!f.default_value.as_bool());
     if (f.type == FieldType::Enum) v = CV::string(f.choices.back());
     ASSERT_NE(f.choices.size(), 1u) << f.dotted();
-    // The truth rows need the rendezvous model (validate() says so on the workbench).
-    const CV base_config = f.section == "model" ? rendezvous() : workbench();
+    // The truth rows need the rendezvous model (validate() says so on the workbench), the
+    // paper-code noise mode the paper-code spike mode.
+    CV base_config = f.section == "model" ? rendezvous() : workbench();
+    if (f.dotted() == "network.paper_noise") base_config = with(base_config, "network", "spike_mode", CV::string("paper-code"));
     Scenario s = scenario_from_config(with(base_config, f.section, f.key, v));
     if (m.real) EXPECT_EQ(m.real(s), v.as_number()) << f.dotted();
     if (m.integer) EXPECT_EQ(m.integer(s), v.as_int()) << f.dotted();

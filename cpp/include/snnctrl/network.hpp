@@ -62,6 +62,10 @@ void set_deferred_min_neurons(long n);
 long gram_max_neurons();
 void set_gram_max_neurons(long n);
 
+// The paper-code step's one-draw noise gain (network.paper_noise = "one-draw"): the standard
+// deviation h sigma sqrt(w1^2 + ... + w4^2) of the four RK4 stage draws' summed effect on V.
+double paper_one_draw_gain(double h, double lam, double sigma);
+
 class SpikeCodingNetwork {
  public:
   SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thresholds, double dt, std::uint64_t seed);

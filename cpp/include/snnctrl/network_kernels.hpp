@@ -55,6 +55,9 @@ struct SpikePass {
 //   k1 = f(V_i, xi1), k2 = f(V_i + 0.5 k1, xi2), k3 = f(V_i + 0.5 k2, xi3), k4 = f(V_i + k3, xi4);
 //   V_i = V_i + (((k1 + 2 k2) + 2 k3) + k4) / 6.
 // The bracketed terms only when gts / xi != nullptr (xi: the four stages' N normals in a row).
+// one_draw: the stages without the noise term, then V_i = V_i + one_draw_gain xi_i with xi
+// N normals (the four stage terms are linear in their draws, so one draw of their summed
+// variance gives V_i the same law: network_paper_code.cpp).
 struct PaperVoltagePass {
   double* V = nullptr;
   const double* drive = nullptr;
@@ -63,6 +66,8 @@ struct PaperVoltagePass {
   const double* xi = nullptr;
   long N = 0;
   double h = 0, lam = 0, sigma = 0, reset_self = 0;
+  bool one_draw = false;
+  double one_draw_gain = 0;
 };
 // The threshold check and the rates, in one pass: s_i = 1 where neuron i is active and
 // V_i >= T_i, else 0 (written to s, the indices of the s_i = 1 to spikes in increasing

@@ -24,6 +24,10 @@ enum class InitialRates { PinvStacked, PinvD };
 enum class VoltageLeak { Leaky, Compensated };
 // Voltages and decoder of the impulse-mode hot loop (docs/performance.md).
 enum class Precision { Float64, Float32 };
+// The paper-code step's voltage noise: one draw a step with the four RK4 stage draws'
+// combined variance (equal in law, docs/theory.md), or a fresh draw at every stage as the
+// published code does.
+enum class PaperNoise { OneDraw, StageDraws };
 // Fig. 3's desired state: represented by the network (x^D = Dbar r, Eqs. 19-24) or an input.
 enum class DesiredState { Decoded, Input };
 
@@ -73,6 +77,7 @@ struct NetworkConfig {
   DesiredState desired_state = DesiredState::Decoded;
   int max_spikes_per_step = 0;   // 0: 4 N + 100
   Precision precision = Precision::Float64;
+  PaperNoise paper_noise = PaperNoise::OneDraw;
   Vec state_scale;               // empty: none; else network coordinates xi = x / scale
   bool normalize_columns = false;  // decoder columns scaled to norm D_scale (Slijkhuis style)
   std::vector<Silencing> silencing;

@@ -41,6 +41,8 @@ inline const EnumTable<VoltageLeak> kLeakNames = {{VoltageLeak::Leaky, "leaky"},
                                                   {VoltageLeak::Compensated, "compensated"}};
 inline const EnumTable<Precision> kPrecisionNames = {{Precision::Float64, "float64"},
                                                      {Precision::Float32, "float32"}};
+inline const EnumTable<PaperNoise> kPaperNoiseNames = {{PaperNoise::OneDraw, "one-draw"},
+                                                       {PaperNoise::StageDraws, "stage-draws"}};
 inline const EnumTable<DesiredState> kDesiredStateNames = {{DesiredState::Decoded, "decoded"},
                                                           {DesiredState::Input, "input"}};
 
