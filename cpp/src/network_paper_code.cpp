@@ -77,7 +77,7 @@ void SpikeCodingNetwork::step_paper_code(const Drive& d) {
       paper_gts_.noalias() = G_.transpose() * paper_gs_;
     }
   }
-  if (noisy) rng_.fill_normal(xi, draws);  // stage k's N normals at xi + k N
+  if (noisy) rng_.fill_normal(xi, draws);  // one-draw: N normals; else stage k's N at xi + k N
   // The RK4 stages at the network's instruction-set level (network_kernels.hpp).
   kernels::PaperVoltagePass pass;
   pass.V = V_.data();
