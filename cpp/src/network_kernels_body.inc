@@ -278,24 +278,17 @@ long spike_gram(const GramSpikePass& a) {
   ArgMax<double> am[kGramChains];
   I index = ArgMax<double>::make_iota();
   const I next = I{} + static_cast<Lanes<double>::Index>(W);
-  long i = 0;
-  for (; i + kGramChains * W <= N; i += kGramChains * W) {
-    for (long c = 0; c < kGramChains; ++c) {
-      const long o = i + c * W;
-      const V v = load<V>(Vp + o) - load<V>(col + o);
-      const V t = load<V>(Tp + o);
-      store(Vp + o, v);
-      am[c].add_at(v - t, index);
-      index += next;
-    }
-  }
-  for (; i + W <= N; i += W) {
-    const V v = load<V>(Vp + i) - load<V>(col + i);
-    const V t = load<V>(Tp + i);
-    store(Vp + i, v);
-    am[0].add_at(v - t, index);
+  auto vector_at = [&](long o, ArgMax<double>& chain) {  // the W neurons from o
+    const V v = load<V>(Vp + o) - load<V>(col + o);
+    const V t = load<V>(Tp + o);
+    store(Vp + o, v);
+    chain.add_at(v - t, index);
     index += next;
-  }
+  };
+  long i = 0;
+  for (; i + kGramChains * W <= N; i += kGramChains * W)
+    for (long c = 0; c < kGramChains; ++c) vector_at(i + c * W, am[c]);
+  for (; i + W <= N; i += W) vector_at(i, am[0]);
   for (long c = 1; c < kGramChains; ++c) am[0].merge(am[c]);
   // The lanes' result, then the last N mod W neurons (higher indices: a tie keeps the lanes').
   long best = am[0].result();
