@@ -40,11 +40,15 @@ struct Radius {
   return (g.acceleration(r + rho) - central.acceleration(r + rho)) - (g.acceleration(r) - central.acceleration(r));
 }
 
+// x^{3/2} as x sqrt(x): correctly rounded square root and one product, within an ulp
+// of pow's value and a fifth of its cost (pow was a fifth of an orbit run's time).
+inline double three_halves_power(double x) { return x * std::sqrt(x); }
+
 // |r + rho|^2 / |r|^2 = 1 + q.
 double relative_q(const Vec3& r, const Vec3& rho, const Radius& R) { return rho.dot(rho + 2 * r) / R.r2; }
 
 // difference_at from q and p = (1 + q)^{3/2} (split there so that several derivatives can
-// take their pow side by side).
+// take their square roots side by side).
 [[gnu::always_inline]] inline Vec3 difference_from(const GravityModel& g, const Vec3& r, const Vec3& rho, const Radius& R, double q, double p) {
   // F = (1 + q)^{3/2} - 1 evaluated without cancellation.
   const double F = q * (3 + 3 * q + q * q) / (1 + p);
@@ -55,7 +59,7 @@ double relative_q(const Vec3& r, const Vec3& rho, const Radius& R) { return rho.
 
 Vec3 difference_at(const GravityModel& g, const Vec3& r, const Vec3& rho, const Radius& R) {
   const double q = relative_q(r, rho, R);
-  return difference_from(g, r, rho, R, q, std::pow(1 + q, 1.5));
+  return difference_from(g, r, rho, R, q, three_halves_power(1 + q));
 }
 
 // The LVLH axes of lvlh_frame, keeping h = r x v, |h|, h / |h| and r / |r| for its rate.
@@ -124,6 +128,7 @@ TwoBodyRelative::TwoBodyRelative(const GravityModel& g, const Kepler& target0, c
   if (!(a > 0)) throw InvalidArgument("model", "the target orbit must be elliptic");
   max_substep_ = 2 * M_PI * std::sqrt(a * a * a / g.mu) / 200;
   set_x_lvlh(x0);
+  initial_ << target_.r, target_.v, rho_, rho_dot_;
 }
 
 Vec TwoBodyRelative::x_lvlh() const {
@@ -163,7 +168,7 @@ void derivative_lanes(const GravityModel& g, const State* const* in, State* cons
     q[l] = relative_q(r[l], rho[l], R[l]);
     hn[l] = h[l].norm();
   }
-  for (int l = 0; l < count; ++l) p[l] = std::pow(1 + q[l], 1.5);
+  for (int l = 0; l < count; ++l) p[l] = three_halves_power(1 + q[l]);
   for (int l = 0; l < count; ++l) {
     State& d = *out[l];
     d.segment<3>(0) = in[l]->segment<3>(3);
@@ -188,26 +193,26 @@ void TwoBodyRelative::derivatives(const State* const* in, State* const* out, int
   for (int l = 0; l < count; l += kMaxLanes) derivative_lanes(g_, in + l, out + l, std::min(kMaxLanes, count - l), u);
 }
 
-// One step of the extrapolated modified midpoint rule (Gragg-Bulirsch-Stoer) with the
-// fixed sequence 2, 4, ..., 12: order 12, no step-size control, so every run takes the
-// same arithmetic path (bit-for-bit reproducible).
+// The extrapolated modified midpoint rule (Gragg-Bulirsch-Stoer) with the fixed sequence
+// 2, 4, ..., 2 L for L levels: order 2 L, no step-size control, so every run takes the
+// same arithmetic path (bit-for-bit reproducible). L is chosen once per substep length
+// (levels_for).
 //
-// The six levels' midpoint chains are independent of each other (each starts from y0 and
-// d0), so they run side by side in four lanes of 12 evaluations each (levels 6 | 5 then 1
-// | 4 then 2 | 3), their derivatives evaluated together (derivatives()). Every level
-// performs exactly the operations it performed alone, and the extrapolation runs
-// afterwards in level order, so the result has the same bits.
-TwoBodyRelative::State TwoBodyRelative::gbs(const State& y0, const Vec3& u, double H) const {
-  constexpr int kLevels = 6, kLanes = 4;
+// The levels' midpoint chains are independent of each other (each starts from y0 and
+// d0), so they run side by side, their derivatives evaluated together (derivatives()):
+// lane 0 runs the last level alone and the other lanes pair level j with level
+// L - 2 - j, which together take as many evaluations as the last (2 L); for L = 6 that is
+// levels 6 | 5 then 1 | 4 then 2 | 3. Every level performs exactly the operations it
+// performed alone, so the raw results T[j] have the same bits in any lane plan.
+void TwoBodyRelative::midpoint_levels(const State& y0, const Vec3& u, double H, int levels, State* T) const {
   struct Chain {
     State zm, z, slope;
     double h;
     int n, m;  // substeps of the level, derivative evaluations done
   };
-  std::array<Chain, kLevels> c;
-  std::array<State, kLevels> T;
+  std::array<Chain, kMaxLevels> c;
   const State d0 = derivative(y0, u);  // every level's first slope
-  for (int j = 0; j < kLevels; ++j) {
+  for (int j = 0; j < levels; ++j) {
     c[j].n = 2 * (j + 1);
     c[j].h = H / c[j].n;
     c[j].zm = y0;
@@ -215,14 +220,19 @@ TwoBodyRelative::State TwoBodyRelative::gbs(const State& y0, const Vec3& u, doub
     c[j].m = 1;
   }
   // Each lane runs its first level, then its second (-1: none).
-  constexpr int kFirst[kLanes] = {5, 4, 3, 2}, kSecond[kLanes] = {-1, 0, 1, -1};
-  int level[kLanes];
-  for (int l = 0; l < kLanes; ++l) level[l] = kFirst[l];
+  int first[kMaxLevels], second[kMaxLevels], lanes_used = 0;
+  first[lanes_used] = levels - 1, second[lanes_used++] = -1;
+  for (int j = 0; j <= levels - 2 - j; ++j) {
+    first[lanes_used] = levels - 2 - j;
+    second[lanes_used++] = j < levels - 2 - j ? j : -1;
+  }
+  int level[kMaxLevels];
+  for (int l = 0; l < lanes_used; ++l) level[l] = first[l];
   for (;;) {
-    const State* in[kLanes];
-    State* out[kLanes];
-    int lanes[kLanes], count = 0;
-    for (int l = 0; l < kLanes; ++l) {
+    const State* in[kMaxLevels];
+    State* out[kMaxLevels];
+    int lanes[kMaxLevels], count = 0;
+    for (int l = 0; l < lanes_used; ++l) {
       if (level[l] < 0) continue;
       Chain& k = c[level[l]];
       in[count] = &k.z;
@@ -241,19 +251,59 @@ TwoBodyRelative::State TwoBodyRelative::gbs(const State& y0, const Vec3& u, doub
         ++k.m;
       } else {
         T[j] = 0.5 * (k.z + k.zm + k.h * k.slope);
-        level[l] = j == kFirst[l] ? kSecond[l] : -1;
+        level[l] = j == first[l] ? second[l] : -1;
       }
     }
   }
-  // Neville extrapolation to h -> 0 in powers of h^2, level after level.
-  for (int j = 0; j < kLevels; ++j) {
+}
+
+namespace {
+
+// Neville extrapolation to h -> 0 in powers of h^2, level after level, in place: after
+// level j, T[0] is the extrapolation of levels 0..j (written to diagonal[j] if given).
+void extrapolate(State* T, int levels, State* diagonal) {
+  for (int j = 0; j < levels; ++j) {
     const int n = 2 * (j + 1);
     for (int k = j - 1; k >= 0; --k) {
       const double ratio = double(n) / (2 * (k + 1));
       T[k] = T[k + 1] + (T[k + 1] - T[k]) / (ratio * ratio - 1);
     }
+    if (diagonal) diagonal[j] = T[0];
   }
+}
+
+}  // namespace
+
+TwoBodyRelative::State TwoBodyRelative::gbs(const State& y0, const Vec3& u, double H, int levels) const {
+  std::array<State, kMaxLevels> T;
+  midpoint_levels(y0, u, H, levels, T.data());
+  extrapolate(T.data(), levels, nullptr);
   return T[0];
+}
+
+int TwoBodyRelative::levels_for(double h) {
+  if (h == levels_h_) return levels_;
+  // From the initial state (the target at periapsis, where the orbit turns fastest),
+  // unthrusted: the difference of successive extrapolations estimates the error of the
+  // coarser one. The first level whose estimate, relative to the target's |r| and |v|,
+  // is within kLevelTolerance is taken; its own error is smaller by about the step's
+  // (rate x h)^2 again. The chaser's offset and the thrust turn at the same orbital rate.
+  std::array<State, kMaxLevels> T, diagonal;
+  midpoint_levels(initial_, Vec3::Zero(), h, kMaxLevels, T.data());
+  extrapolate(T.data(), kMaxLevels, diagonal.data());
+  const double rn = initial_.segment<3>(0).norm(), vn = initial_.segment<3>(3).norm();
+  int chosen = kMaxLevels;
+  for (int k = kMinLevels; k <= kMaxLevels; ++k) {
+    const State d = diagonal[k - 1] - diagonal[k - 2];
+    const double estimate = std::max(d.segment<3>(0).norm() / rn, d.segment<3>(3).norm() / vn);
+    if (estimate <= kLevelTolerance) {
+      chosen = k;
+      break;
+    }
+  }
+  levels_h_ = h;
+  levels_ = chosen;
+  return chosen;
 }
 
 void TwoBodyRelative::step(const Vec& u_lvlh, double dt) {
@@ -266,7 +316,8 @@ void TwoBodyRelative::step(const Vec& u_lvlh, double dt) {
   State y;
   y << target_.r, target_.v, rho_, rho_dot_;
   const Vec3 u = u_lvlh;
-  for (int i = 0; i < pieces; ++i) y = gbs(y, u, h);
+  const int levels = levels_for(h);
+  for (int i = 0; i < pieces; ++i) y = gbs(y, u, h, levels);
   target_ = {y.segment<3>(0), y.segment<3>(3)};
   rho_ = y.segment<3>(6);
   rho_dot_ = y.segment<3>(9);

@@ -123,3 +123,55 @@ TEST(Orbit, RejectsBadInput) {
   EXPECT_THROW(orbit_at_periapsis(kEarth.mu, kRadius, 1.2, 0), InvalidArgument);
   EXPECT_THROW(TwoBodyRelative(kEarth, orbit_at_periapsis(kEarth.mu, kRadius, 0, 0), Vec::Zero(5)), InvalidArgument);
 }
+
+// The substep's extrapolation levels: more for longer substeps and faster orbits, and the
+// chosen count's step equals the full six levels' to within the tolerance.
+TEST(Orbit, LevelsGrowWithTheSubstepAndKeepTheirTolerance) {
+  const double T = period(kRadius);
+  for (double e : {0.0, 0.1, 0.5}) {
+    TwoBodyRelative p(kEarth, orbit_at_periapsis(kEarth.mu, kRadius, e, 0.4), relative_state(1000.0));
+    TwoBodyRelative::State y;
+    const auto s = p.state();
+    for (int i = 0; i < 12; ++i) y(i) = s[i];
+    int previous = TwoBodyRelative::kMinLevels;
+    for (double h = 0.01; h <= T / 200; h *= 1.7) {
+      const int levels = p.levels_for(h);
+      EXPECT_GE(levels, previous) << "e " << e << " h " << h;
+      EXPECT_LE(levels, TwoBodyRelative::kMaxLevels);
+      previous = levels;
+      const auto d = p.gbs(y, Vec3::Zero(), h, levels) - p.gbs(y, Vec3::Zero(), h, TwoBodyRelative::kMaxLevels);
+      EXPECT_LE(d.segment<3>(0).norm() / y.segment<3>(0).norm(), TwoBodyRelative::kLevelTolerance) << e << " " << h;
+      EXPECT_LE(d.segment<3>(3).norm() / y.segment<3>(3).norm(), TwoBodyRelative::kLevelTolerance) << e << " " << h;
+    }
+  }
+  // The rendezvous preset's 0.1 s step takes three levels (13 derivatives), not six (43).
+  TwoBodyRelative leo(kEarth, orbit_at_periapsis(kEarth.mu, kRadius, 0.01, 0.0), relative_state(100.0));
+  EXPECT_LE(leo.levels_for(0.1), 3);
+}
+
+// With the levels chosen for 0.1 s, 3000 steps with thrust keep the chaser's offset as
+// close to a reference of four times finer steps at six levels as six levels do: both
+// are round-off of the 6771 km orbit (measured: 2e-9 to 1.4e-8 m over 9000 steps).
+TEST(Orbit, ChosenLevelsKeepTheOffsetAtRoundOff) {
+  for (double e : {0.0, 0.01}) {
+    for (double d : {100.0, 10000.0}) {
+      TwoBodyRelative p(kEarth, orbit_at_periapsis(kEarth.mu, kRadius, e, 0.0), relative_state(d));
+      TwoBodyRelative::State chosen, six, fine;
+      const auto s = p.state();
+      for (int i = 0; i < 12; ++i) chosen(i) = s[i];
+      six = fine = chosen;
+      const int levels = p.levels_for(0.1);
+      double worst_chosen = 0, worst_six = 0;
+      for (int k = 0; k < 3000; ++k) {
+        const Vec3 u(0.01 * std::sin(0.01 * k), -0.005, 0.02 * std::cos(0.013 * k));
+        chosen = p.gbs(chosen, u, 0.1, levels);
+        six = p.gbs(six, u, 0.1, TwoBodyRelative::kMaxLevels);
+        for (int j = 0; j < 4; ++j) fine = p.gbs(fine, u, 0.025, TwoBodyRelative::kMaxLevels);
+        worst_chosen = std::max(worst_chosen, (chosen.segment<3>(6) - fine.segment<3>(6)).norm());
+        worst_six = std::max(worst_six, (six.segment<3>(6) - fine.segment<3>(6)).norm());
+      }
+      EXPECT_LT(worst_chosen, 1.5 * worst_six + 1e-10) << "e " << e << " d " << d;
+      EXPECT_LT(worst_chosen, 1e-7) << "e " << e << " d " << d;
+    }
+  }
+}

@@ -55,7 +55,7 @@ State reference_derivative(const GravityModel& g, const State& y, const Vec3& u)
     a += k * Vec3(r.x() * (1 - 5 * z2), r.y() * (1 - 5 * z2), r.z() * (3 - 5 * z2));
   }
   const double q = rho.dot(rho + 2 * r) / r2;
-  const double F = q * (3 + 3 * q + q * q) / (1 + std::pow(1 + q, 1.5));
+  const double F = q * (3 + 3 * q + q * q) / (1 + (1 + q) * std::sqrt(1 + q));
   Vec3 diff = central * (rho - (r + rho) * (F / (1 + F)));
   if (g.j2 != 0) {
     GravityModel point = g;
@@ -74,12 +74,11 @@ State reference_derivative(const GravityModel& g, const State& y, const Vec3& u)
   return d;
 }
 
-// Level-after-level GBS with the sequence 2, 4, ..., 12 and Neville extrapolation.
-State reference_gbs(const TwoBodyRelative& p, const State& y0, const Vec3& u, double H) {
-  constexpr int kLevels = 6;
-  std::array<State, kLevels> T;
+// Level-after-level GBS with the sequence 2, 4, ..., 2 levels and Neville extrapolation.
+State reference_gbs(const TwoBodyRelative& p, const State& y0, const Vec3& u, double H, int levels) {
+  std::array<State, TwoBodyRelative::kMaxLevels> T;
   const State d0 = p.derivative(y0, u);
-  for (int j = 0; j < kLevels; ++j) {
+  for (int j = 0; j < levels; ++j) {
     const int n = 2 * (j + 1);
     const double h = H / n;
     State zm = y0, z = y0 + h * d0;
@@ -156,7 +155,8 @@ TEST(OrbitLanes, StepEqualsTheLevelAfterLevelIntegrator) {
             u_dyn << u(0), u(1), u(2);
             State y = as_state(p.state());
             const int pieces = static_cast<int>(std::ceil(dt / p.max_substep()));
-            for (int i = 0; i < pieces; ++i) y = reference_gbs(p, y, u, dt / pieces);
+            const int levels = p.levels_for(dt / pieces);
+            for (int i = 0; i < pieces; ++i) y = reference_gbs(p, y, u, dt / pieces, levels);
             p.step(u_dyn, dt);
             ASSERT_TRUE(same_bits(as_state(p.state()), y)) << "j2 " << j2 << " e " << e << " scale " << scale << " step " << k;
           }
@@ -164,4 +164,13 @@ TEST(OrbitLanes, StepEqualsTheLevelAfterLevelIntegrator) {
       }
     }
   }
+}
+
+TEST(OrbitLanes, EveryLevelCountEqualsTheLevelAfterLevelIntegrator) {
+  TwoBodyRelative p(gravity(true), orbit_at_periapsis(kMu, kRadius, 0.01, 0.9), x0_lvlh(1000.0));
+  const State y = as_state(p.state());
+  const Vec3 u(0.01, -0.02, 0.03);
+  for (int levels = 1; levels <= TwoBodyRelative::kMaxLevels; ++levels)
+    for (double h : {0.1, 30.0})
+      ASSERT_TRUE(same_bits(p.gbs(y, u, h, levels), reference_gbs(p, y, u, h, levels))) << levels << " levels, h " << h;
 }

@@ -52,7 +52,8 @@ class TwoBodyRelative {
   TwoBodyRelative(const GravityModel& g, const Kepler& target0, const Vec& x0_lvlh);
 
   // Advance by dt with the control acceleration u (m/s^2, LVLH axes) held constant
-  // in the rotating LVLH frame. Internally: Gragg-Bulirsch-Stoer steps (order 12).
+  // in the rotating LVLH frame. Internally: Gragg-Bulirsch-Stoer steps of order 2 L,
+  // L = levels_for(substep) in [2, 6].
   void step(const Vec& u_lvlh, double dt);
 
   Vec x_lvlh() const;                 // relative state seen by sensors and controller
@@ -73,12 +74,25 @@ class TwoBodyRelative {
   // bits as one at a time).
   void derivatives(const State* const* in, State* const* out, int count, const Vec3& u_lvlh) const;
 
+  // Extrapolation levels L (order 2 L) of a GBS substep of length h: the fewest from
+  // kMinLevels whose error estimate at the initial state, relative to the target's |r|
+  // and |v|, is within kLevelTolerance (else kMaxLevels). Depends only on the initial
+  // state and h; the last h's answer is kept.
+  static constexpr int kMinLevels = 2, kMaxLevels = 6;
+  static constexpr double kLevelTolerance = 0x1p-46;  // 64 units of round-off
+  int levels_for(double h);
+  // One GBS substep of length h with L levels (public for the tests).
+  State gbs(const State& y, const Vec3& u_lvlh, double h, int levels) const;
+
  private:
-  State gbs(const State& y, const Vec3& u_lvlh, double h) const;
+  void midpoint_levels(const State& y0, const Vec3& u_lvlh, double h, int levels, State* T) const;
   GravityModel g_;
   Kepler target_;
   Vec3 rho_, rho_dot_;
   double max_substep_;  // integration step bound: period / 200
+  State initial_;       // the state at construction, for levels_for
+  double levels_h_ = 0;  // levels_for's last substep length (0: none yet) and answer
+  int levels_ = kMaxLevels;
 };
 
 // Specific orbital energy and angular momentum of a body (for conservation checks).
