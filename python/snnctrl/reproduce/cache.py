@@ -5,7 +5,9 @@ carries its key, the SHA-256 of the scenario's TOML text, the package version an
 SHA-256 checksum over all of it; a file that does not verify (edited, truncated, copied
 from another key, another version, not a file) is recomputed with a :class:`CacheWarning`,
 never used. Files are written atomically (temporary file, then rename), so an interrupt
-keeps every finished run.
+keeps every finished run. They are not fsync'ed: a killed process leaves its written
+files to the operating system, and a file cut short by a crash of the machine fails its
+checksum and is recomputed (one fsync a run cost the sweep's parent about 1 ms each).
 """
 
 import hashlib
@@ -161,8 +163,6 @@ class RunCache:
         try:
             with open(tmp, "w", encoding="utf-8") as f:
                 f.write(_canonical(self._entry(key, spec, result)))
-                f.flush()
-                os.fsync(f.fileno())
             os.replace(tmp, p)
         except (OSError, ValueError) as exc:
             tmp.unlink(missing_ok=True)

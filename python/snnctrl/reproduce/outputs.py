@@ -87,9 +87,14 @@ def write_results_json(path, experiments, results, keys, summaries, info, seeds)
             "title": e.title, "paper_ref": e.paper_ref, "meta": e.meta,
             "runs": [{"key": k, "labels": en.labels, "spec": en.spec, "result": results[k]}
                      for en, k in zip(e.entries, keys[e.name])],
-            "summary": summaries.get(e.name, {}),
+            "summary": json_clean(summaries.get(e.name, {})),
         }
-    doc["timing"] = summaries.get("timing", {})
+    doc["timing"] = json_clean(summaries.get("timing", {}))
+    doc["meta"] = json_clean(doc["meta"])
     path = pathlib.Path(path)
-    path.write_text(json.dumps(json_clean(doc), separators=(",", ":")))
+    try:  # the runs' results are JSON already (run_spec cleans them, the cache stores JSON)
+        text = json.dumps(doc, separators=(",", ":"), allow_nan=False)
+    except (TypeError, ValueError):  # a NaN or numpy value in a label or spec: clean it all
+        text = json.dumps(json_clean(doc), separators=(",", ":"))
+    path.write_text(text)
     return path

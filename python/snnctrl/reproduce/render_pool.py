@@ -1,8 +1,8 @@
-"""The report's experiment sections, rendered side by side in worker processes.
+"""The report's experiment sections, analysed and rendered side by side in worker processes.
 
-Each experiment's section (its tables, representative runs and figures) depends only on
-its own rows and summary, so the sections are rendered in a ``spawn`` process pool, one
-task per experiment, and their document blocks are put back in the registry's order:
+Each experiment's summary and section (its tables, representative runs and figures)
+depend only on its own rows, so both are made in a ``spawn`` process pool, one task per
+experiment, and their document blocks are put back in the registry's order:
 the report is the same as one written section after section in one process. The
 heaviest sections are started first. One worker, or one section, renders in-process;
 a worker that dies (or a pool that cannot start) leaves the sections not yet returned
@@ -24,8 +24,8 @@ _COST_ORDER = ("outliers", "nominal", "uncertainty", "silencing", "orbit", "fig2
                "network-size", "firing-rule", "tradeoff")
 
 
-def render_section(out_dir, number, name, title, rows, summary, seeds):
-    """``(blocks, figure paths)`` of one experiment's section, heading included.
+def render_section(out_dir, number, name, title, rows, seeds, summary=None):
+    """``(blocks, figure paths, summary)`` of one experiment's section, heading included.
 
     Parameters
     ----------
@@ -35,17 +35,20 @@ def render_section(out_dir, number, name, title, rows, summary, seeds):
     name, title : str
         Experiment name and heading.
     rows : Rows
-    summary : dict
     seeds : list of int
+    summary : dict, optional
+        The experiment's ``analyse(rows)``; computed here when not given.
     """
     import matplotlib
 
     matplotlib.use("Agg")  # a worker draws to files; no display is needed or wanted
+    if summary is None:
+        summary = REGISTRY[name].analyse(rows)
     doc = Doc(out_dir)
     sec = Section(doc, pathlib.Path(out_dir) / "figures", seeds)
     doc.h(2, f"{number}. {title}")
     REGISTRY[name].render(sec, rows, summary)
-    return doc.blocks, sec.figures
+    return doc.blocks, sec.figures, summary
 
 
 def _order(names):
@@ -54,8 +57,8 @@ def _order(names):
     return sorted(names, key=lambda n: rank.get(n, len(rank)))
 
 
-def render_sections(out_dir, tasks, workers, progress=None):
-    """Render every section, in parallel where there are workers and sections to share.
+def render_sections(out_dir, tasks, workers, progress=None, meanwhile=None):
+    """Analyse and render every section, in parallel where there are workers and sections to share.
 
     Parameters
     ----------
@@ -67,11 +70,14 @@ def render_sections(out_dir, tasks, workers, progress=None):
         Processes to use; 1 renders in this process.
     progress : callable, optional
         ``progress(done, total, name)`` after each section.
+    meanwhile : callable, optional
+        Work of the calling process (writing the CSVs), done while the pool renders, or
+        first when everything renders here.
 
     Returns
     -------
     dict
-        Experiment name to ``(blocks, figure paths)``, in the order of ``tasks``.
+        Experiment name to ``(blocks, figure paths, summary)``, in the order of ``tasks``.
     """
     done = {}
 
@@ -81,25 +87,30 @@ def render_sections(out_dir, tasks, workers, progress=None):
             progress(len(done), len(tasks), name)
 
     workers = max(1, min(int(workers), len(tasks)))
-    if workers > 1:
-        _render_in_pool(out_dir, tasks, workers, finish)
+    pool, futures, interrupted = None, {}, True
+    try:
+        if workers > 1:
+            try:
+                pool = spawn_pool(workers)
+                futures = {pool.submit(render_section, out_dir, **tasks[n]): n for n in _order(tasks)}
+            except (cf.process.BrokenProcessPool, OSError) as exc:
+                _lost(exc)
+        if meanwhile:
+            meanwhile()
+        try:
+            for fut in cf.as_completed(futures):
+                finish(futures[fut], fut.result())
+        except (cf.process.BrokenProcessPool, OSError) as exc:
+            _lost(exc)
+        interrupted = False
+    finally:
+        stop_pool(pool, kill=interrupted)
     for name in tasks:  # one worker, or what a lost pool left
         if name not in done:
             finish(name, render_section(out_dir, **tasks[name]))
     return {name: done[name] for name in tasks}
 
 
-def _render_in_pool(out_dir, tasks, workers, finish):
-    pool, interrupted = None, True
-    try:
-        pool = spawn_pool(workers)
-        futures = {pool.submit(render_section, out_dir, **tasks[n]): n for n in _order(tasks)}
-        for fut in cf.as_completed(futures):
-            finish(futures[fut], fut.result())
-        interrupted = False
-    except (cf.process.BrokenProcessPool, OSError) as exc:
-        print(f"snnctrl reproduce: a report worker was lost ({exc.__class__.__name__}: {exc}); "
-              "rendering the remaining sections in this process", file=sys.stderr)
-        interrupted = False
-    finally:
-        stop_pool(pool, kill=interrupted)
+def _lost(exc):
+    print(f"snnctrl reproduce: a report worker was lost ({exc.__class__.__name__}: {exc}); "
+          "rendering the remaining sections in this process", file=sys.stderr)

@@ -1,10 +1,11 @@
-"""The reproduction report: summaries first, then report.md / report.html, results.json, CSVs.
+"""The reproduction report: summaries and sections, report.md / report.html, results.json, CSVs.
 
-:func:`write_report` splits the sweep's results by experiment, has every experiment
-analyse its rows into a summary (:mod:`.experiments`), writes the CSVs, renders the
-document from the summaries (each experiment its section, this module the front and
-back matter: run information, presets side by side, the closing note, timing) and
-writes ``results.json`` from the same summaries.
+:func:`write_report` splits the sweep's results by experiment; every experiment analyses
+its rows into a summary (:mod:`.experiments`) and renders its section from it, side by
+side in worker processes while this process writes the CSVs (:mod:`.render_pool`). This
+module adds the front and back matter (run information, presets side by side, the
+closing note, timing) and writes ``results.json`` from the same summaries.
+:func:`analyse` makes the summaries alone.
 """
 
 import datetime
@@ -180,22 +181,24 @@ def _timing(doc, rows, info, t_figures):
     return {"by_experiment_s": cpu, "by_preset_s": per_preset, "figures_s": t_figures}
 
 
-def render(out_dir, experiments, rows, summaries, seeds, info, progress=None, workers=1):
-    """``(doc, figure paths, timing summary)``: the whole document, its figures written under ``out_dir/figures``.
+def render(out_dir, experiments, rows, seeds, info, progress=None, workers=1, meanwhile=None):
+    """``(doc, figure paths, summaries, timing summary)``: the whole document, its figures written under ``out_dir/figures``.
 
     Parameters
     ----------
     out_dir : pathlib.Path
     experiments : list of Experiment
-    rows, summaries : dict
-        :func:`analyse` output.
+    rows : dict
+        Experiment name to its Rows; each experiment's summary is made with its section.
     seeds : list of int
     info : dict
         Run information (``command``, ``backend``, ``sweep_s``, ``keys``...).
     progress : callable, optional
         ``progress(done, total, experiment)``: experiments rendered, the last one finished.
     workers : int, optional
-        Processes that render the experiments' sections side by side (:mod:`.render_pool`).
+        Processes that analyse and render the experiments' sections side by side (:mod:`.render_pool`).
+    meanwhile : callable, optional
+        Work of this process while the sections are rendered (:func:`.render_pool.render_sections`).
     """
     t0 = time.perf_counter()
     doc = Doc(out_dir)
@@ -210,14 +213,15 @@ def render(out_dir, experiments, rows, summaries, seeds, info, progress=None, wo
     by_name = {e.name: e for e in experiments}
     names = [m for m in REGISTRY if m in by_name]
     tasks = {name: {"number": n, "name": name, "title": f"{by_name[name].title} ({by_name[name].paper_ref})",
-                    "rows": rows[name], "summary": summaries[name], "seeds": list(seeds)}
+                    "rows": rows[name], "seeds": list(seeds)}
              for n, name in enumerate(names, 1)}
     if progress:
         progress(0, len(names), "starting")
-    figures = []
-    for blocks, paths in render_sections(out_dir, tasks, workers, progress).values():
+    figures, summaries = [], {}
+    for name, (blocks, paths, summary) in render_sections(out_dir, tasks, workers, progress, meanwhile).items():
         doc.blocks.extend(blocks)
         figures.extend(paths)
+        summaries[name] = summary
     _preset_section(doc, rows)
     _closing_note(doc, rows, summaries)
     t_fig = time.perf_counter() - t0
@@ -232,7 +236,7 @@ def render(out_dir, experiments, rows, summaries, seeds, info, progress=None, wo
         f"Experiments: {', '.join(by_name)}",
         "Machine-readable: `results.json` (every run's labels, spec and metrics, and the summaries), "
         "one CSV per experiment; single runs are cached in `runs/` and reused by a rerun with the same --out."]))
-    return doc, figures, timing
+    return doc, figures, summaries, timing
 
 
 def write_report(out_dir, experiments, outcome, seeds, info, progress=None, workers=1):
@@ -266,9 +270,11 @@ def write_report(out_dir, experiments, outcome, seeds, info, progress=None, work
     info = dict(info, keys=keys, unique=len(outcome.results), failed=outcome.failed,
                 date=datetime.datetime.now().isoformat(timespec="seconds"))
     seeds = list(seeds)
-    rows, summaries = analyse(experiments, outcome.results, keys)
-    csvs = write_csvs(out, experiments, outcome.results, keys)
-    doc, figs, timing = render(out, experiments, rows, summaries, seeds, info, progress=progress, workers=workers)
+    rows = {e.name: experiment_rows(e, outcome.results, keys[e.name]) for e in experiments}
+    csvs = []
+    doc, figs, summaries, timing = render(out, experiments, rows, seeds, info, progress=progress, workers=workers,
+                                          meanwhile=lambda: csvs.extend(write_csvs(out, experiments, outcome.results,
+                                                                                   keys)))
     md, page = out / "report.md", out / "report.html"
     md.write_text(doc.markdown())
     page.write_text(doc.html("SNN-LQR-MSIF reproduction"))
