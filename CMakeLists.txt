@@ -18,7 +18,7 @@ include(cmake/snnctrl_eigen.cmake)   # explicit location, system package, PyPI c
 add_library(snnctrl_core STATIC
   cpp/src/types.cpp cpp/src/lti.cpp cpp/src/riccati.cpp cpp/src/rng.cpp cpp/src/lane_rng.cpp cpp/src/presets.cpp
   cpp/src/config_value.cpp cpp/src/scenario.cpp cpp/src/scenario_io.cpp cpp/src/scenario_schema.cpp
-  cpp/src/scenario_build.cpp cpp/src/plant.cpp cpp/src/filters.cpp
+  cpp/src/scenario_build.cpp cpp/src/plant.cpp cpp/src/filters.cpp cpp/src/covariance_memo.cpp
   cpp/src/network.cpp cpp/src/methods.cpp cpp/src/controllers.cpp cpp/src/closed_loop.cpp
   cpp/src/loop_rules.cpp cpp/src/orbit.cpp cpp/src/network_scale.cpp
   cpp/src/network_kernels.cpp cpp/src/network_kernels_baseline.cpp cpp/src/network_kernels_avx2.cpp
@@ -51,7 +51,8 @@ if(SNNCTRL_BUILD_PYTHON)
   pybind11_add_module(_core
     cpp/bindings/module.cpp cpp/bindings/bind_lti.cpp cpp/bindings/bind_scenario.cpp
     cpp/bindings/bind_network.cpp cpp/bindings/bind_closed_loop.cpp
-    cpp/bindings/bind_methods.cpp cpp/bindings/bind_fmu.cpp cpp/bindings/bind_stepwise.cpp)
+    cpp/bindings/bind_methods.cpp cpp/bindings/bind_fmu.cpp cpp/bindings/bind_stepwise.cpp
+    cpp/bindings/bind_covariance_memo.cpp)
   target_link_libraries(_core PRIVATE snnctrl_core)
   # modelDescription.xml comes from the FMU's variable table (fmu/, hence SNNCTRL_BUILD_FMU).
   if(NOT SNNCTRL_BUILD_FMU)

@@ -2,6 +2,8 @@
 // in Python), without Python: bench_core SCENARIO.txt METHOD SEED REPEATS.
 // Prints one JSON line: every wall time (s, measured here and by the core), spikes.
 // GRAM_MAX=n in the environment sets gram_max_neurons (0: no Gram columns), to time both paths.
+// COVARIANCE_MEMO=1 switches the covariance memo on (64 MiB): the first repeat records the
+// filter's covariance sequence, the later ones read it, as in a reproduce sweep.
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "snnctrl/closed_loop.hpp"
+#include "snnctrl/covariance_memo.hpp"
 #include "snnctrl/network.hpp"
 #include "snnctrl/scenario_io.hpp"
 
@@ -20,6 +23,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (const char* g = std::getenv("GRAM_MAX")) snnctrl::set_gram_max_neurons(std::atol(g));
+  if (const char* c = std::getenv("COVARIANCE_MEMO"); c && std::atoi(c) != 0) snnctrl::covariance_memo::configure(64u << 20);
   std::ifstream f(argv[1]);
   if (!f) {
     std::cerr << "cannot read " << argv[1] << "\n";

@@ -12,6 +12,7 @@ void bind_closed_loop(py::module_& m);
 void bind_methods(py::module_& m);
 void bind_fmu(py::module_& m);
 void bind_stepwise(py::module_& m);
+void bind_covariance_memo(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "C++ core of snnctrl (Eigen). Use the snnctrl package, not this module.";
@@ -36,4 +37,5 @@ PYBIND11_MODULE(_core, m) {
   bind_methods(m);
   bind_fmu(m);
   bind_stepwise(m);
+  bind_covariance_memo(m);
 }

@@ -156,9 +156,9 @@ class SpikingController final : public Controller {
     apply_silencing(k_next);
     // Only the SIF's gain reads the innovation (the MSIF's depends on P alone).
     if (gain_source_.kind() == FilterKind::SIF) innovation_ = z - model_hat_.C * estimate();
-    gain_source_.gain_into(innovation_, K_);
+    gain_source_.covariance_gain(innovation_, K_);
     network_.step(drive(K_, z, u, x_ref_dot), k_next);
-    gain_source_.advance_covariance(K_);
+    gain_source_.covariance_advance(K_);
     if (!full_) u_ext_ = -Kc_ * (estimate() - x_ref_);
   }
 

@@ -237,6 +237,36 @@ Mat riccati_rk4(const Mat& A, const Mat& Q, const Mat& S, const Mat& P, double h
   return P + (k1 + 2 * k2 + 2 * k3 + k4) / 6.0;
 }
 
+namespace {
+
+void put_bytes(std::string& key, const void* p, std::size_t n) { key.append(static_cast<const char*>(p), n); }
+
+void put_matrix(std::string& key, const Mat& M) {
+  const long dims[2] = {static_cast<long>(M.rows()), static_cast<long>(M.cols())};
+  put_bytes(key, dims, sizeof dims);
+  put_bytes(key, M.data(), sizeof(double) * static_cast<std::size_t>(M.size()));
+}
+
+// Everything the covariance sequence from P0 depends on. The estimator configuration's
+// fields are listed one by one; the size check makes a new field come here first.
+static_assert(sizeof(EstimatorConfig) == 48, "a new EstimatorConfig field: add it to memo_key if P or K depend on it");
+std::string memo_key(FilterKind kind, bool sampled, double dt, const EstimatorConfig& c,
+                     std::initializer_list<const Mat*> matrices) {
+  std::string key;
+  const int tags[7] = {static_cast<int>(kind), sampled, static_cast<int>(c.time), static_cast<int>(c.integrator),
+                       static_cast<int>(c.measurement_density), static_cast<int>(c.msif_covariance),
+                       static_cast<int>(c.kalman_update)};
+  put_bytes(key, tags, sizeof tags);
+  const double numbers[2] = {dt, c.delta};
+  put_bytes(key, numbers, sizeof numbers);
+  const bool first_only = c.sat_first_channel_only;
+  put_bytes(key, &first_only, sizeof first_only);
+  for (const Mat* M : matrices) put_matrix(key, *M);
+  return key;
+}
+
+}  // namespace
+
 Estimator::Estimator(FilterKind kind, const LinearModel& m, const Scenario& s)
     : kind_(kind), A_(m.A), B_(m.B), C_(m.C), Q_(s.noise.Q), R_(s.noise.R), dt_(s.dt), cfg_(s.estimator) {
   Rc_ = cfg_.measurement_density == MeasurementDensity::RTimesDt ? Mat(R_ * dt_) : R_;
@@ -258,6 +288,10 @@ Estimator::Estimator(FilterKind kind, const LinearModel& m, const Scenario& s)
     Bd_ = d.Bd;
     Qd_ = process_noise_covariance(A_, Q_, dt_);
   }
+  // The SIF's gain reads the innovation: its covariance depends on the data.
+  if (kind_ != FilterKind::SIF && covariance_memo::enabled())
+    memo_config_ = memo_key(kind_, sampled_, dt_, cfg_, {&A_, &C_, &Q_, &R_, &Rc_});
+  memo_steps_ = s.steps;
   reset(s.xhat0, s.P0);
 }
 
@@ -265,6 +299,24 @@ void Estimator::reset(const Vec& x0, const Mat& P0) {
   x_ = x0;
   P_ = P0;
   K_ = Mat::Zero(A_.rows(), C_.rows());
+  if (!memo_config_.empty()) {
+    std::string key = memo_config_;
+    put_matrix(key, P0);
+    memo_.start(std::move(key), P0, memo_steps_);
+  }
+}
+
+void Estimator::covariance_gain(const Vec& innovation, Mat& K) {
+  if (!memo_.read_gain(P_, K)) gain_into(innovation, K);
+}
+
+void Estimator::covariance_advance(const Mat& K) {
+  if (memo_.reading()) {
+    memo_.read_next(P_);
+    return;
+  }
+  advance_covariance(K);
+  memo_.record(K, P_);
 }
 
 void Estimator::gain_into(const Vec& innovation, Mat& K) const {
@@ -325,9 +377,9 @@ void Estimator::step(const Vec& u, const Vec& z, Rng* prediction_noise) {
     zhat += LR_ * prediction_noise->normal_vector(C_.rows());
   }
   const Vec innovation = z - zhat;
-  gain_into(innovation, K_);
+  covariance_gain(innovation, K_);
   step_continuous(u, innovation, z);
-  advance_covariance(K_);
+  covariance_advance(K_);
 }
 
 void Estimator::step_continuous(const Vec& u, const Vec& innovation, const Vec& z) {
@@ -374,8 +426,13 @@ void Estimator::paper_rk4(const Vec& u, const Vec& innovation) {
 void Estimator::step_discrete(const Vec& u, const Vec& z) {
   const long n = A_.rows();
   const Vec xp = Ad_ * x_ + Bd_ * u;
-  const Mat Pp = detail::lyapunov_step(Ad_, P_, Qd_);  // Ad P Ad^T + Qd
   const Vec innovation = z - C_ * xp;
+  if (memo_.read_gain(P_, K_)) {  // the covariance part from the record: the same K and P
+    x_ = xp + K_ * innovation;
+    memo_.read_next(P_);
+    return;
+  }
+  const Mat Pp = detail::lyapunov_step(Ad_, P_, Qd_);  // Ad P Ad^T + Qd
   const Mat Szz = C_ * Pp * C_.transpose() + R_;
   switch (kind_) {
     case FilterKind::Kalman:
@@ -392,6 +449,7 @@ void Estimator::step_discrete(const Vec& u, const Vec& z) {
   const Mat IKC = Mat::Identity(n, n) - K_ * C_;
   P_ = detail::lyapunov_step(IKC, Pp, K_ * R_ * K_.transpose());  // Joseph form: IKC Pp IKC^T + K R K^T
   P_ = 0.5 * (P_ + P_.transpose());
+  memo_.record(K_, P_);
 }
 
 }  // namespace snnctrl

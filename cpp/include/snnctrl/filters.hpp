@@ -1,8 +1,10 @@
 // Kalman (sampled update, Kalman-Bucy or discrete), SIF and MSIF estimators with ZOH-held inputs.
 #pragma once
 #include <memory>
+#include <string>
 #include <vector>
 
+#include "snnctrl/covariance_memo.hpp"
 #include "snnctrl/rng.hpp"
 #include "snnctrl/scenario.hpp"
 
@@ -71,6 +73,10 @@ class Estimator {
   // Advance the covariance one step given the gain used in it (the gain matters for
   // the MSIF's own covariance).
   void advance_covariance(const Mat& K);
+  // gain_into and advance_covariance through the covariance memo (covariance_memo.hpp):
+  // the same K and P, read from the record of an earlier run when there is one.
+  void covariance_gain(const Vec& innovation, Mat& K);
+  void covariance_advance(const Mat& K);
   // One full step: u held, z = the measurement at the end of the step.
   // prediction_noise: the published code's noisy predicted measurement (may be null).
   void step(const Vec& u, const Vec& z, Rng* prediction_noise);
@@ -79,7 +85,12 @@ class Estimator {
   const Mat& P() const { return P_; }
   const Mat& last_gain() const { return K_; }
   FilterKind kind() const { return kind_; }
-  void set_state(const Vec& x, const Mat& P, const Mat& K) { x_ = x; P_ = P; K_ = K; }
+  void set_state(const Vec& x, const Mat& P, const Mat& K) {
+    x_ = x;
+    P_ = P;
+    K_ = K;
+    memo_.stop();  // the covariance no longer follows its sequence from P0
+  }
 
  private:
   void step_continuous(const Vec& u, const Vec& innovation_or_z, const Vec& z);
@@ -105,6 +116,11 @@ class Estimator {
   std::vector<double> rk4_scratch_;  // paper_rk4's vectors
   Mat P_next_;                       // advance_covariance's output, swapped with P_
   mutable Vec ratio_;                // gain_into's ratios
+  // The covariance memo: the key of everything P and K depend on but P0 (empty for the
+  // SIF, whose gain reads the innovation), this filter's place in it and its run length.
+  std::string memo_config_;
+  CovarianceCursor memo_;
+  long memo_steps_ = 0;
 };
 
 }  // namespace snnctrl

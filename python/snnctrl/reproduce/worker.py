@@ -29,6 +29,8 @@ import numpy as np
 
 #: Bump when the metrics a run returns change meaning; it is part of every cache key.
 METRICS_VERSION = 1
+#: Bytes of covariance records a sweep worker keeps (:func:`memo_on`).
+COVARIANCE_MEMO_BYTES = 64 << 20
 
 
 @functools.lru_cache(maxsize=1)
@@ -44,6 +46,20 @@ def core_fingerprint():
         for block in iter(lambda: f.read(1 << 20), b""):
             h.update(block)
     return h.hexdigest()[:16]
+
+
+@functools.lru_cache(maxsize=1)
+def memo_on():
+    """Switch on the core's covariance memo in this (worker) process, once.
+
+    The Kalman and MSIF covariance and gain sequences do not depend on the data, so the
+    seeds of one filter configuration share them: the first run records the sequence and
+    later runs read it, bit for bit what they would compute (tests/cpp/test_covariance_memo.cpp).
+    Single runs outside a sweep compute every step.
+    """
+    from .. import _core
+
+    _core.configure_covariance_memo(COVARIANCE_MEMO_BYTES)
 
 
 @functools.lru_cache(maxsize=64)
@@ -134,6 +150,7 @@ def run_spec(spec):
     from ..errors import SimulationDiverged
 
     _test_hooks(spec.get("test"))
+    memo_on()
     t0 = time.perf_counter()
     try:
         sc, r = simulate_spec(spec)
