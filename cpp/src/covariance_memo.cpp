@@ -184,6 +184,11 @@ void CovarianceCursor::stop() {
   own_ = CovarianceTrack{};
 }
 
+void CovarianceCursor::end() {
+  finish();
+  stop();
+}
+
 void CovarianceCursor::finish() {
   if (read_ || computed_) covariance_memo::count(read_, computed_);
   read_ = computed_ = 0;

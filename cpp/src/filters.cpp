@@ -299,14 +299,21 @@ void Estimator::reset(const Vec& x0, const Mat& P0) {
   x_ = x0;
   P_ = P0;
   K_ = Mat::Zero(A_.rows(), C_.rows());
-  if (!memo_config_.empty()) {
-    std::string key = memo_config_;
-    put_matrix(key, P0);
-    memo_.start(std::move(key), P0, memo_steps_);
-  }
+  memo_.end();
+  memo_pending_ = !memo_config_.empty();
+}
+
+void Estimator::memo_begin(char path) {
+  if (!memo_pending_) return;
+  memo_pending_ = false;
+  std::string key = memo_config_;
+  key.push_back(path);
+  put_matrix(key, P_);  // P0: no step has been taken since reset()
+  memo_.start(std::move(key), P_, memo_steps_);
 }
 
 void Estimator::covariance_gain(const Vec& innovation, Mat& K) {
+  memo_begin('f');  // gain_into and advance_covariance: the covariance flow
   if (!memo_.read_gain(P_, K)) gain_into(innovation, K);
 }
 
@@ -427,6 +434,7 @@ void Estimator::step_discrete(const Vec& u, const Vec& z) {
   const long n = A_.rows();
   const Vec xp = Ad_ * x_ + Bd_ * u;
   const Vec innovation = z - C_ * xp;
+  memo_begin('s');  // the sampled update
   if (memo_.read_gain(P_, K_)) {  // the covariance part from the record: the same K and P
     x_ = xp + K_ * innovation;
     memo_.read_next(P_);

@@ -669,6 +669,44 @@ void gemv_add(const ColumnMajorProduct& a) {
   for (; j0 < a.cols; j0 += per_block) gemv_blocks<1>(a, j0, per_block < a.cols - j0 ? per_block : a.cols - j0);
 }
 
+// kVectors vectors of neurons from neuron i (T: a vector, or double for one neuron); each
+// lane does the scalar order of TransposedProduct, the vectors side by side so that their
+// add chains overlap.
+template <int kVectors, class T>
+inline void transposed_rows(const TransposedProduct& a, long i) {
+  constexpr long W = sizeof(T) / sizeof(double);
+  const long pairs_end = a.m - a.m % 2;
+  T even[kVectors], odd[kVectors];
+  for (int v = 0; v < kVectors; ++v) even[v] = odd[v] = T{};
+  for (long j = 0; j < pairs_end; j += 2) {
+    const double* g0 = a.Gt + j * a.N + i;
+    const double* g1 = g0 + a.N;
+    const double x0 = a.x[j], x1 = a.x[j + 1];
+    for (int v = 0; v < kVectors; ++v) {
+      even[v] = load_or_zero<T>(g0, v * W) * x0 + even[v];
+      odd[v] = load_or_zero<T>(g1, v * W) * x1 + odd[v];
+    }
+  }
+  for (int v = 0; v < kVectors; ++v) {
+    T c = even[v] + odd[v];
+    if (pairs_end < a.m) c = c + load_or_zero<T>(a.Gt + pairs_end * a.N + i, v * W) * a.x[pairs_end];
+    c = 0.0 + c;
+    if constexpr (sizeof(T) == sizeof(double))
+      a.out[i + v] = c;
+    else
+      store(a.out + i + v * W, c);
+  }
+}
+
+void transposed_gemv(const TransposedProduct& a) {
+  typedef Lanes<double>::V V;
+  constexpr long W = kWidth<double>;
+  long i = 0;
+  for (; i + 4 * W <= a.N; i += 4 * W) transposed_rows<4, V>(a, i);
+  for (; i + W <= a.N; i += W) transposed_rows<1, V>(a, i);
+  for (; i < a.N; ++i) transposed_rows<1, double>(a, i);
+}
+
 // Index of the first non-finite value, or -1. Checked every step, so the common all-finite
 // case is one branch-free pass over the bits, which the compiler vectorises at this level's
 // width (SSE2 has no 64-bit compare, hence the arithmetic): an exponent field e plus one unit
@@ -694,7 +732,7 @@ long first_non_finite(const S* v, long n) {
 }
 
 extern const KernelSet kKernels;  // external linkage: network_kernels.cpp picks it
-const KernelSet kKernels = {kLevelName, &paper_voltages, &paper_fire_rates, &gemv_add, &step_pass<double>, &spike_pass<double>, &step_pass<float>,
+const KernelSet kKernels = {kLevelName, &paper_voltages, &paper_fire_rates, &gemv_add, &transposed_gemv, &step_pass<double>, &spike_pass<double>, &step_pass<float>,
                             &spike_pass<float>, &gram_column, &spike_gram, &deferred_pass<double>,
                             &deferred_pass<float>, &bound_search,
                             &first_non_finite<std::uint64_t, double>,

@@ -38,7 +38,29 @@ void spike_column_sum(const Mat& G, const double* s, Vec& out, Vec& block) {
   }
 }
 
+// Doubles in one of Eigen's packets where this file is compiled (the baseline level).
+constexpr int kEigenPacketDoubles = Eigen::internal::packet_traits<double>::size;
+
 }  // namespace
+
+void SpikeCodingNetwork::transposed_product(const Vec& x, Vec& out) const {
+  // G^T x in the run-time level's kernel, which sums as Eigen's row-major product with
+  // packets of two doubles does (network_kernels.hpp); Eigen's own product elsewhere (other
+  // packet widths, and one neuron, which Eigen takes as a dot product).
+  const long N = G_.cols();
+  out.resize(N);
+  if (kEigenPacketDoubles != 2 || N < 2 || Gt_.rows() != N) {
+    out.noalias() = G_.transpose() * x;
+    return;
+  }
+  kernels::TransposedProduct p;
+  p.Gt = Gt_.data();
+  p.N = N;
+  p.m = G_.rows();
+  p.x = x.data();
+  p.out = out.data();
+  kernels_->transposed_gemv(p);
+}
 
 double paper_one_draw_gain(double h, double lam, double sigma) {
   // RK4 of V' = -lam V + c + sigma xi_i with xi_i fresh at stage i adds
@@ -74,7 +96,7 @@ void SpikeCodingNetwork::step_paper_code(const Drive& d) {
       paper_gts_.noalias() = dense_GtG_ * s_v;
     } else {
       spike_column_sum(G_, s, paper_gs_, paper_block_);
-      paper_gts_.noalias() = G_.transpose() * paper_gs_;
+      transposed_product(paper_gs_, paper_gts_);
     }
   }
   if (noisy) rng_.fill_normal(xi, draws);  // one-draw: N normals; else stage k's N at xi + k N

@@ -2,6 +2,8 @@
 // memo on and the filter's record made by another seed first, equals the run without it.
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "scenarios.hpp"
 #include "snnctrl/closed_loop.hpp"
 #include "snnctrl/covariance_memo.hpp"
@@ -58,6 +60,27 @@ TEST(CovarianceMemo, EveryMethodGivesTheSameBitsAsWithoutIt) {
       // The SIF's gain reads the innovation: never from a record.
       EXPECT_EQ(after.read_steps - before.read_steps, sif ? 0 : s.steps) << what;
     }
+  }
+}
+
+// Methods share records where their filters advance P alike (the same key) and never
+// where they do not: LQG's sampled update and snn-lqg's Kalman-Bucy flow start from the
+// same P0 under the same filter settings. Every method after every other, records kept.
+TEST(CovarianceMemo, MethodsInAnyOrderReadOnlyTheirOwnSequences) {
+  const std::vector<Scenario> scenarios = {fixtures::workbench(120), paper_code(fixtures::rendezvous(120))};
+  for (const Scenario& s : scenarios) {
+    std::vector<std::pair<std::string, SimulationResult>> plain;
+    covariance_memo::configure(0);
+    for (const auto& m : method_names()) {
+      try {
+        plain.emplace_back(m, simulate(s, m, 2));
+      } catch (const InvalidArgument&) {
+      }
+    }
+    MemoOn on;
+    for (int round = 0; round < 2; ++round)
+      for (const auto& [m, r] : plain) expect_same(r, simulate(s, m, 2), s.name + ", " + m + ", round " + std::to_string(round));
+    EXPECT_GT(covariance_memo::stats().read_steps, 0);
   }
 }
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <vector>
@@ -247,6 +248,39 @@ TEST_F(NetworkKernels, GemvAddEqualsEigensProductAtEveryLevel) {
             ASSERT_EQ(got(i), expect(i)) << level << " rows " << rows << " cols " << cols << " alpha " << alpha
                                          << " row " << i;
         }
+      }
+  }
+}
+
+// transposed_gemv against Eigen's G.transpose() * x (row-major dot products in packets
+// of two, as this file is compiled): the same bits at every level, for odd and even m
+// and neuron counts that leave every tail, signed zeros included.
+TEST_F(NetworkKernels, TransposedGemvEqualsEigensProductAtEveryLevel) {
+  ASSERT_EQ((Eigen::internal::packet_traits<double>::size), 2) << "the kernel follows Eigen's two-double packets";
+  std::mt19937_64 gen(17);
+  std::normal_distribution<double> normal;
+  for (const std::string& level : isa_levels()) {
+    set_isa_level(level);
+    const kernels::KernelSet& ks = kernels::active_kernels();
+    for (long m : {1L, 2L, 3L, 4L, 7L, 12L, 13L})
+      for (long N : {2L, 3L, 5L, 8L, 9L, 17L, 350L}) {
+        Mat G(m, N);
+        Vec x(m);
+        for (long k = 0; k < G.size(); ++k) G.data()[k] = k % 11 == 3 ? -0.0 : normal(gen);
+        for (long k = 0; k < m; ++k) x(k) = k == 1 ? -0.0 : normal(gen);
+        const Vec expect = G.transpose() * x;
+        const Mat Gt = G.transpose();
+        Vec got(N);
+        kernels::TransposedProduct p;
+        p.Gt = Gt.data();
+        p.N = N;
+        p.m = m;
+        p.x = x.data();
+        p.out = got.data();
+        ks.transposed_gemv(p);
+        for (long i = 0; i < N; ++i)
+          ASSERT_EQ(std::memcmp(&got(i), &expect(i), sizeof(double)), 0)
+              << level << " m " << m << " N " << N << " neuron " << i << ": " << got(i) << " vs " << expect(i);
       }
   }
 }

@@ -52,8 +52,8 @@ CovarianceMemoStats stats();
 
 // One filter's place in the memo. From P0 it reads the steps of the record of its key
 // while its P matches the record's bit for bit, and records the steps it computes; the
-// record it made is published when the filter starts again or is destroyed, if it is
-// longer than the stored one. A P set from outside (a loaded state) ends both.
+// record it made is published when the filter starts again, is reset or destroyed, or its
+// P is set from outside (a loaded state), if it is longer than the stored one.
 class CovarianceCursor {
  public:
   CovarianceCursor() = default;
@@ -70,12 +70,14 @@ class CovarianceCursor {
   void read_next(Mat& P);
   // After a computed step: its gain and the new P.
   void record(const Mat& K, const Mat& P_next);
-  // A P set from outside: neither read nor record any more until start().
-  void stop();
+  // Publishes what was recorded; then neither reads nor records until start() (a reset,
+  // or a P set from outside).
+  void end();
   bool reading() const { return reading_; }
 
  private:
   void finish();
+  void stop();
   std::string key_;
   std::shared_ptr<const CovarianceTrack> track_;
   CovarianceTrack own_;  // this filter's sequence from P0 (a copy of the record's steps it read, then its own)

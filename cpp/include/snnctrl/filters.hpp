@@ -89,7 +89,8 @@ class Estimator {
     x_ = x;
     P_ = P;
     K_ = K;
-    memo_.stop();  // the covariance no longer follows its sequence from P0
+    memo_pending_ = false;  // the covariance no longer follows its sequence from P0
+    memo_.end();
   }
 
  private:
@@ -121,6 +122,10 @@ class Estimator {
   std::string memo_config_;
   CovarianceCursor memo_;
   long memo_steps_ = 0;
+  bool memo_pending_ = false;  // reset() done, the sequence not yet started
+  // Starts the sequence from P0 at the first step, keyed by the step's path too: the
+  // sampled update and the covariance flow advance the same P differently.
+  void memo_begin(char path);
 };
 
 }  // namespace snnctrl

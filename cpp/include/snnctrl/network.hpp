@@ -109,6 +109,8 @@ class SpikeCodingNetwork {
  private:
   void step_impulse(const Drive& d, long step_index);
   void step_paper_code(const Drive& d);
+  // out = G^T x, the bits of Eigen's G.transpose() * x (network_paper_code.cpp).
+  void transposed_product(const Vec& x, Vec& out) const;
   // w_ = phi c + psi L y0 (+ phi L_held y0): the step's drive in decoded coordinates.
   void drive_weights(const Drive& d, double phi, double psi);
   // Adds G^T (phi c + psi L y0) + psi kappa r0, the whole deterministic drive of a step.

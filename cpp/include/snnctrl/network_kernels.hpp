@@ -97,6 +97,19 @@ struct ColumnMajorProduct {
   double* out = nullptr;
 };
 
+// out = G^T x for a column-major m x N matrix G given as Gt (G^T, N x m column-major:
+// row j of G is contiguous), summed as Eigen 3.4's row-major matrix-vector kernel with
+// packets of two doubles (SSE2, NEON) sums `out.noalias() = G.transpose() * x`: per
+// output i, c_e = 0 and c_o = 0, c_e = G(j, i) x_j + c_e over even j and c_o likewise
+// over odd j in ascending order (pairs only), then c = c_e + c_o, c = c + G(j, i) x_j for
+// an odd m's last j, and out_i = 0 + c.
+struct TransposedProduct {
+  const double* Gt = nullptr;
+  long N = 0, m = 0;
+  const double* x = nullptr;
+  double* out = nullptr;
+};
+
 // Gram columns (small float64 networks, network.cpp): gram_column_f64 writes
 // out_k = sum_j G_jk g_j for every neuron k, each sum the spike pass's (from 0, rows in
 // order), so it is the very value a spike pass subtracts from V_k; spike_gram_f64 then
@@ -164,6 +177,7 @@ struct KernelSet {
   void (*paper_voltages)(const PaperVoltagePass&);
   long (*paper_fire_rates)(const PaperRatePass&);
   void (*gemv_add)(const ColumnMajorProduct&);
+  void (*transposed_gemv)(const TransposedProduct&);
   long (*step_f64)(const Panel<double>&, const StepPass<double>&);
   long (*spike_f64)(const Panel<double>&, const SpikePass<double>&);
   long (*step_f32)(const Panel<float>&, const StepPass<float>&);
