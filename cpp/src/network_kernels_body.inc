@@ -567,10 +567,11 @@ void paper_voltages(const PaperVoltagePass& a) {
     paper_voltages_of<false, false>(a);
 }
 
+// h and -lam passed by value: the loops below keep them (and their arrays) in registers,
+// where reading them through the pass would reload them after every store.
 template <class T>
-inline T paper_rate(const PaperRatePass& a, T r, T s) {
-  const double neg_lam = -a.lam;
-  auto g = [&](T x) { return a.h * (neg_lam * x + s); };
+inline T paper_rate(double h, double neg_lam, T r, T s) {
+  auto g = [&](T x) { return h * (neg_lam * x + s); };
   const T q1 = g(r);
   const T q2 = g(r + 0.5 * q1);
   const T q3 = g(r + 0.5 * q2);
@@ -578,31 +579,39 @@ inline T paper_rate(const PaperRatePass& a, T r, T s) {
   return r + (((q1 + 2.0 * q2) + 2.0 * q3) + q4) / 6.0;
 }
 
-// Branch-free: in the published rule's large networks about 40 % of the neurons fire a
-// step, at random, so a branch per neuron mispredicts often.
+// Two passes. The first forms s and the rates, vector by vector with nothing scalar in
+// it, so that the out-of-order core overlaps the long RK4 chains of many vectors. The
+// second lists the spikes from s, branch-free (in the published rule's large networks
+// about 40 % of the neurons fire a step, at random, so a branch per neuron mispredicts
+// often): the index always written, the count advanced by 0 or 1.
 long paper_fire_rates(const PaperRatePass& a) {
   typedef Lanes<double>::V V;
   typedef Lanes<double>::I I;
   constexpr long W = kWidth<double>;
-  long count = 0, i = 0;
-  for (; i + W <= a.N; i += W) {
+  const double h = a.h, neg_lam = -a.lam;
+  const double *Vp = a.V, *Tp = a.T;
+  const char* act = a.active;
+  double *rp = a.r, *sp = a.s;
+  const long N = a.N;
+  long i = 0;
+  for (; i + W <= N; i += W) {
     I active;
-    for (int l = 0; l < W; ++l) active[l] = a.active[i + l];
-    const I fire = (load<V>(a.V + i) >= load<V>(a.T + i)) & (active != 0);  // NaN never fires
+    for (int l = 0; l < W; ++l) active[l] = act[i + l];
+    const I fire = (load<V>(Vp + i) >= load<V>(Tp + i)) & (active != 0);  // NaN never fires
     const V s = fire ? V{} + 1.0 : V{};
-    store(a.s + i, s);
-    store(a.r + i, paper_rate(a, load<V>(a.r + i), s));
-    for (int l = 0; l < W; ++l) {  // the index always written, the count advanced by 0 or 1
-      a.spikes[count] = static_cast<int>(i + l);
-      count -= fire[l];
-    }
+    store(sp + i, s);
+    store(rp + i, paper_rate(h, neg_lam, load<V>(rp + i), s));
   }
-  for (; i < a.N; ++i) {
-    const bool fire = a.active[i] && a.V[i] >= a.T[i];
-    a.s[i] = fire ? 1.0 : 0.0;
-    a.r[i] = paper_rate(a, a.r[i], a.s[i]);
-    a.spikes[count] = static_cast<int>(i);
-    count += fire;
+  for (; i < N; ++i) {
+    const bool fire = act[i] && Vp[i] >= Tp[i];
+    sp[i] = fire ? 1.0 : 0.0;
+    rp[i] = paper_rate(h, neg_lam, rp[i], sp[i]);
+  }
+  int* spikes = a.spikes;
+  long count = 0;
+  for (long k = 0; k < N; ++k) {
+    spikes[count] = static_cast<int>(k);
+    count += sp[k] != 0.0;
   }
   return count;
 }
