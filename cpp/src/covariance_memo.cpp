@@ -129,9 +129,7 @@ void CovarianceCursor::start(std::string key, const Mat& P0, long reserve) {
   }
 }
 
-bool CovarianceCursor::read_gain(const Mat& P, Mat& K) {
-  reading_ = false;
-  if (!active_ || !track_) return false;
+bool CovarianceCursor::read_gain_from_track(const Mat& P, Mat& K) {
   const long n = track_->n, m = track_->m;
   if (!same_bits(P, track_->P.data() + pos_ * n * n, n)) {
     stop();
@@ -159,9 +157,9 @@ void CovarianceCursor::read_next(Mat& P) {
   reading_ = false;
 }
 
-void CovarianceCursor::record(const Mat& K, const Mat& P_next) {
+void CovarianceCursor::record_step(const Mat& K, const Mat& P_next) {
   if (!recording_) {
-    if (active_) ++computed_;
+    ++computed_;
     return;
   }
   if (own_.m == 0) {

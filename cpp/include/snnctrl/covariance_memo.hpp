@@ -64,18 +64,26 @@ class CovarianceCursor {
   // A new sequence from P0 (nothing happens while the memo is off); reserve: its expected
   // steps.
   void start(std::string key, const Mat& P0, long reserve);
-  // The step's gain from the record when it holds this step and P is its P.
-  bool read_gain(const Mat& P, Mat& K);
+  // The step's gain from the record when it holds this step and P is its P. (Inline
+  // tests first: with the memo off, the filter's every step passes here.)
+  bool read_gain(const Mat& P, Mat& K) {
+    reading_ = false;
+    return active_ && track_ && read_gain_from_track(P, K);
+  }
   // After read_gain succeeded: the record's next P.
   void read_next(Mat& P);
   // After a computed step: its gain and the new P.
-  void record(const Mat& K, const Mat& P_next);
+  void record(const Mat& K, const Mat& P_next) {
+    if (active_) record_step(K, P_next);
+  }
   // Publishes what was recorded; then neither reads nor records until start() (a reset,
   // or a P set from outside).
   void end();
   bool reading() const { return reading_; }
 
  private:
+  bool read_gain_from_track(const Mat& P, Mat& K);
+  void record_step(const Mat& K, const Mat& P_next);
   void finish();
   void stop();
   std::string key_;
