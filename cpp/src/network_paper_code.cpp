@@ -53,13 +53,7 @@ void SpikeCodingNetwork::transposed_product(const Vec& x, Vec& out) const {
     out.noalias() = G_.transpose() * x;
     return;
   }
-  kernels::TransposedProduct p;
-  p.Gt = Gt_.data();
-  p.N = N;
-  p.m = G_.rows();
-  p.x = x.data();
-  p.out = out.data();
-  kernels_->transposed_gemv(p);
+  kernels_->transposed_gemv(kernels::TransposedProduct{Gt_.data(), N, G_.rows(), x.data(), out.data()});
 }
 
 double paper_one_draw_gain(double h, double lam, double sigma) {
