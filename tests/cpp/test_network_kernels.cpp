@@ -256,7 +256,8 @@ TEST_F(NetworkKernels, GemvAddEqualsEigensProductAtEveryLevel) {
 // of two, as this file is compiled): the same bits at every level, for odd and even m
 // and neuron counts that leave every tail, signed zeros included.
 TEST_F(NetworkKernels, TransposedGemvEqualsEigensProductAtEveryLevel) {
-  ASSERT_EQ((Eigen::internal::packet_traits<double>::size), 2) << "the kernel follows Eigen's two-double packets";
+  if (Eigen::internal::packet_traits<double>::size != 2)  // then the network keeps Eigen's own product
+    GTEST_SKIP() << "this build's Eigen packets are not two doubles: the kernel is not used";
   std::mt19937_64 gen(17);
   std::normal_distribution<double> normal;
   for (const std::string& level : isa_levels()) {

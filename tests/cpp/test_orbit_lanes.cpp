@@ -18,11 +18,11 @@ namespace orbit_lanes_test {
 
 using State = TwoBodyRelative::State;
 
-constexpr double kMu = 398600.0e9, kRadius = 6771.0e3;
+constexpr double kLanesMu = 398600.0e9, kLanesRadius = 6771.0e3;
 
 bool same_bits(const State& a, const State& b) { return std::memcmp(a.data(), b.data(), sizeof(double) * 12) == 0; }
 
-GravityModel gravity(bool j2) { return j2 ? GravityModel{kMu, kEarthJ2, kEarthRadius} : GravityModel{kMu, 0, 0}; }
+GravityModel gravity(bool j2) { return j2 ? GravityModel{kLanesMu, kEarthJ2, kEarthRadius} : GravityModel{kLanesMu, 0, 0}; }
 
 Vec x0_lvlh(double scale) {
   Vec x(6);
@@ -35,7 +35,7 @@ State random_state(std::mt19937_64& gen, double separation) {
   std::normal_distribution<double> n(0.0, 1.0);
   State y;
   for (int i = 0; i < 3; ++i) {
-    y(i) = kRadius * (i == 0 ? 1.0 : 0.3 * n(gen));
+    y(i) = kLanesRadius * (i == 0 ? 1.0 : 0.3 * n(gen));
     y(3 + i) = 7600.0 * (i == 1 ? 1.0 : 0.2 * n(gen));
     y(6 + i) = separation * n(gen);
     y(9 + i) = 1e-3 * separation * n(gen);
@@ -110,7 +110,7 @@ TEST(OrbitLanes, DerivativeEqualsThePlainExpressions) {
   std::mt19937_64 gen(5);
   for (bool j2 : {false, true}) {
     const GravityModel g = gravity(j2);
-    const TwoBodyRelative p(g, orbit_at_periapsis(kMu, kRadius, 0.01, 0.5), x0_lvlh(100.0));
+    const TwoBodyRelative p(g, orbit_at_periapsis(kLanesMu, kLanesRadius, 0.01, 0.5), x0_lvlh(100.0));
     for (int trial = 0; trial < 200; ++trial) {
       const State y = random_state(gen, std::pow(10.0, -2 + trial % 7));  // 1 cm .. 10 km
       const Vec3 u(0.01 * (trial % 5 - 2), -0.02 * (trial % 3), 0.03);
@@ -122,7 +122,7 @@ TEST(OrbitLanes, DerivativeEqualsThePlainExpressions) {
 TEST(OrbitLanes, EveryLaneEqualsTheSingleDerivative) {
   std::mt19937_64 gen(11);
   for (bool j2 : {false, true}) {
-    const TwoBodyRelative p(gravity(j2), orbit_at_periapsis(kMu, kRadius, 0.01, 0.5), x0_lvlh(100.0));
+    const TwoBodyRelative p(gravity(j2), orbit_at_periapsis(kLanesMu, kLanesRadius, 0.01, 0.5), x0_lvlh(100.0));
     for (int trial = 0; trial < 200; ++trial) {
       const double separation = std::pow(10.0, -2 + trial % 7);  // 1 cm .. 10 km
       State in[8], out[8];
@@ -146,7 +146,7 @@ TEST(OrbitLanes, StepEqualsTheLevelAfterLevelIntegrator) {
   for (bool j2 : {false, true}) {
     for (double e : {0.0, 0.01}) {
       for (double scale : {1.0, 100.0, 10000.0}) {
-        TwoBodyRelative p(gravity(j2), orbit_at_periapsis(kMu, kRadius, e, 0.9), x0_lvlh(scale));
+        TwoBodyRelative p(gravity(j2), orbit_at_periapsis(kLanesMu, kLanesRadius, e, 0.9), x0_lvlh(scale));
         // dt beyond the sub-step bound too, so a step takes several GBS pieces.
         for (double dt : {0.1, 1.3 * p.max_substep()}) {
           for (int k = 0; k < 50; ++k) {
@@ -167,7 +167,7 @@ TEST(OrbitLanes, StepEqualsTheLevelAfterLevelIntegrator) {
 }
 
 TEST(OrbitLanes, EveryLevelCountEqualsTheLevelAfterLevelIntegrator) {
-  TwoBodyRelative p(gravity(true), orbit_at_periapsis(kMu, kRadius, 0.01, 0.9), x0_lvlh(1000.0));
+  TwoBodyRelative p(gravity(true), orbit_at_periapsis(kLanesMu, kLanesRadius, 0.01, 0.9), x0_lvlh(1000.0));
   const State y = as_state(p.state());
   const Vec3 u(0.01, -0.02, 0.03);
   for (int levels = 1; levels <= TwoBodyRelative::kMaxLevels; ++levels)
