@@ -139,7 +139,8 @@ TEST(Orbit, LevelsGrowWithTheSubstepAndKeepTheirTolerance) {
       EXPECT_GE(levels, previous) << "e " << e << " h " << h;
       EXPECT_LE(levels, TwoBodyRelative::kMaxLevels);
       previous = levels;
-      const auto d = p.gbs(y, Vec3::Zero(), h, levels) - p.gbs(y, Vec3::Zero(), h, TwoBodyRelative::kMaxLevels);
+      const TwoBodyRelative::State d =  // a State, not auto: an Eigen expression would outlive its operands
+          p.gbs(y, Vec3::Zero(), h, levels) - p.gbs(y, Vec3::Zero(), h, TwoBodyRelative::kMaxLevels);
       EXPECT_LE(d.segment<3>(0).norm() / y.segment<3>(0).norm(), TwoBodyRelative::kLevelTolerance) << e << " " << h;
       EXPECT_LE(d.segment<3>(3).norm() / y.segment<3>(3).norm(), TwoBodyRelative::kLevelTolerance) << e << " " << h;
     }
