@@ -431,15 +431,20 @@ void Estimator::paper_rk4(const Vec& u, const Vec& innovation) {
 }
 
 void Estimator::step_discrete(const Vec& u, const Vec& z) {
-  const long n = A_.rows();
   const Vec xp = Ad_ * x_ + Bd_ * u;
   const Vec innovation = z - C_ * xp;
   memo_begin('s');  // the sampled update
   if (memo_.read_gain(P_, K_)) {  // the covariance part from the record: the same K and P
-    x_ = xp + K_ * innovation;
     memo_.read_next(P_);
-    return;
+  } else {
+    sampled_covariance_step(innovation);
+    memo_.record(K_, P_);
   }
+  x_ = xp + K_ * innovation;
+}
+
+void Estimator::sampled_covariance_step(const Vec& innovation) {
+  const long n = A_.rows();
   const Mat Pp = detail::lyapunov_step(Ad_, P_, Qd_);  // Ad P Ad^T + Qd
   const Mat Szz = C_ * Pp * C_.transpose() + R_;
   switch (kind_) {
@@ -453,11 +458,9 @@ void Estimator::step_discrete(const Vec& u, const Vec& z) {
       K_ = sliding_gain(Cpinv_, innovation.cwiseAbs() / cfg_.delta);
       break;
   }
-  x_ = xp + K_ * innovation;
   const Mat IKC = Mat::Identity(n, n) - K_ * C_;
   P_ = detail::lyapunov_step(IKC, Pp, K_ * R_ * K_.transpose());  // Joseph form: IKC Pp IKC^T + K R K^T
   P_ = 0.5 * (P_ + P_.transpose());
-  memo_.record(K_, P_);
 }
 
 }  // namespace snnctrl

@@ -579,8 +579,9 @@ inline T paper_rate(double h, double neg_lam, T r, T s) {
   return r + (((q1 + 2.0 * q2) + 2.0 * q3) + q4) / 6.0;
 }
 
-// Two passes. The first forms s and the rates, vector by vector with nothing scalar in
-// it, so that the out-of-order core overlaps the long RK4 chains of many vectors. The
+// Two passes. The first forms s and the rates vector by vector, its only scalar work the
+// active flags' byte loads, so that the out-of-order core can overlap the RK4 chains of
+// several vectors (measured: a few percent; the chain's division bounds it). The
 // second lists the spikes from s, branch-free (in the published rule's large networks
 // about 40 % of the neurons fire a step, at random, so a branch per neuron mispredicts
 // often): the index always written, the count advanced by 0 or 1.

@@ -128,7 +128,7 @@ TwoBodyRelative::TwoBodyRelative(const GravityModel& g, const Kepler& target0, c
   if (!(a > 0)) throw InvalidArgument("model", "the target orbit must be elliptic");
   max_substep_ = 2 * M_PI * std::sqrt(a * a * a / g.mu) / 200;
   set_x_lvlh(x0);
-  initial_ << target_.r, target_.v, rho_, rho_dot_;
+  initial_ = packed();
 }
 
 Vec TwoBodyRelative::x_lvlh() const {
@@ -313,14 +313,19 @@ void TwoBodyRelative::step(const Vec& u_lvlh, double dt) {
   if (!(dt / max_substep_ <= 1e6)) throw InvalidArgument("simulation.dt", "too long for the two-body truth's integrator");
   const int pieces = static_cast<int>(std::ceil(dt / max_substep_));
   const double h = dt / pieces;
-  State y;
-  y << target_.r, target_.v, rho_, rho_dot_;
+  State y = packed();
   const Vec3 u = u_lvlh;
   const int levels = levels_for(h);
   for (int i = 0; i < pieces; ++i) y = gbs(y, u, h, levels);
   target_ = {y.segment<3>(0), y.segment<3>(3)};
   rho_ = y.segment<3>(6);
   rho_dot_ = y.segment<3>(9);
+}
+
+TwoBodyRelative::State TwoBodyRelative::packed() const {
+  State y;
+  y << target_.r, target_.v, rho_, rho_dot_;
+  return y;
 }
 
 std::array<double, 12> TwoBodyRelative::state() const {

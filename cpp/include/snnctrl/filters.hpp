@@ -96,6 +96,9 @@ class Estimator {
  private:
   void step_continuous(const Vec& u, const Vec& innovation_or_z, const Vec& z);
   void step_discrete(const Vec& u, const Vec& z);
+  // step_discrete's K and P (the SIF's K reads the innovation): ZOH prediction, gain,
+  // Joseph-form update.
+  void sampled_covariance_step(const Vec& innovation);
   // step_continuous's published-code RK4 over rk4_scratch_ (the same bits, no allocation).
   void paper_rk4(const Vec& u, const Vec& innovation);
 

@@ -86,6 +86,7 @@ class TwoBodyRelative {
 
  private:
   void midpoint_levels(const State& y0, const Vec3& u_lvlh, double h, int levels, State* T) const;
+  State packed() const;  // [target r, v; rho, rho_dot], the integrator's state
   GravityModel g_;
   Kepler target_;
   Vec3 rho_, rho_dot_;

@@ -24,8 +24,9 @@ _COST_ORDER = ("outliers", "nominal", "uncertainty", "silencing", "orbit", "fig2
                "network-size", "firing-rule", "tradeoff")
 
 
-def render_section(out_dir, number, name, title, rows, seeds, summary=None):
-    """``(blocks, figure paths, summary)`` of one experiment's section, heading included.
+def render_section(out_dir, number, name, title, rows, seeds):
+    """``(blocks, figure paths, summary)``: one experiment's section, heading included, and
+    the summary (its ``analyse(rows)``) it is rendered from.
 
     Parameters
     ----------
@@ -36,14 +37,11 @@ def render_section(out_dir, number, name, title, rows, seeds, summary=None):
         Experiment name and heading.
     rows : Rows
     seeds : list of int
-    summary : dict, optional
-        The experiment's ``analyse(rows)``; computed here when not given.
     """
     import matplotlib
 
     matplotlib.use("Agg")  # a worker draws to files; no display is needed or wanted
-    if summary is None:
-        summary = REGISTRY[name].analyse(rows)
+    summary = REGISTRY[name].analyse(rows)
     doc = Doc(out_dir)
     sec = Section(doc, pathlib.Path(out_dir) / "figures", seeds)
     doc.h(2, f"{number}. {title}")

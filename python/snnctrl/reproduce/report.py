@@ -40,8 +40,20 @@ def analyse(experiments, results, keys):
     results, keys : dict
         As for :func:`~snnctrl.reproduce.outputs.write_csvs`.
     """
-    rows = {e.name: experiment_rows(e, results, keys[e.name]) for e in experiments}
+    rows = rows_by_experiment(experiments, results, keys)
     return rows, {name: REGISTRY[name].analyse(r) for name, r in rows.items()}
+
+
+def rows_by_experiment(experiments, results, keys):
+    """Experiment name to its Rows (the runs of its entries, in order).
+
+    Parameters
+    ----------
+    experiments : list of Experiment
+    results, keys : dict
+        As for :func:`~snnctrl.reproduce.outputs.write_csvs`.
+    """
+    return {e.name: experiment_rows(e, results, keys[e.name]) for e in experiments}
 
 
 def _toml_comments(text):
@@ -270,7 +282,7 @@ def write_report(out_dir, experiments, outcome, seeds, info, progress=None, work
     info = dict(info, keys=keys, unique=len(outcome.results), failed=outcome.failed,
                 date=datetime.datetime.now().isoformat(timespec="seconds"))
     seeds = list(seeds)
-    rows = {e.name: experiment_rows(e, outcome.results, keys[e.name]) for e in experiments}
+    rows = rows_by_experiment(experiments, outcome.results, keys)
     csvs = []
     doc, figs, summaries, timing = render(out, experiments, rows, seeds, info, progress=progress, workers=workers,
                                           meanwhile=lambda: csvs.extend(write_csvs(out, experiments, outcome.results,
