@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <vector>
 #include <sstream>
@@ -79,13 +80,27 @@ void check_run_memory(const Scenario& s) {
 
 int distinct_neurons(const std::vector<int>& fired) {
   // Called every step: no allocation in the common case. The paper-code step records
-  // each spiking neuron once in increasing order; impulse steps may repeat neurons.
+  // each spiking neuron once in increasing order; impulse steps may repeat neurons, and
+  // there each neuron's first occurrence is counted with a per-thread stamp (O(spikes); a
+  // sort of the step's list was 10 % of a spike-heavy orbit run, docs/performance.md).
   if (std::adjacent_find(fired.begin(), fired.end(), std::greater_equal<int>()) == fired.end())
     return static_cast<int>(fired.size());
-  thread_local std::vector<int> sorted;
-  sorted.assign(fired.begin(), fired.end());
-  std::sort(sorted.begin(), sorted.end());
-  return static_cast<int>(std::unique(sorted.begin(), sorted.end()) - sorted.begin());
+  thread_local std::vector<std::uint32_t> stamp;  // neuron -> the call that last counted it
+  thread_local std::uint32_t call = 0;
+  if (++call == 0) {  // wrapped: no stamp may equal a new call's number
+    std::fill(stamp.begin(), stamp.end(), 0u);
+    call = 1;
+  }
+  int distinct = 0;
+  for (int i : fired) {
+    const auto at = static_cast<std::size_t>(i);
+    if (at >= stamp.size()) stamp.resize(std::max(at + 1, 2 * stamp.size()), 0u);
+    if (stamp[at] != call) {
+      stamp[at] = call;
+      ++distinct;
+    }
+  }
+  return distinct;
 }
 
 double active_fraction(int distinct, int n_neurons) { return static_cast<double>(distinct) / n_neurons; }

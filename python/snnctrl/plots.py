@@ -7,6 +7,7 @@ import matplotlib.pyplot as plt  # the backend is the caller's (the CLI picks Ag
 import numpy as np
 
 from .labels import state_axis_labels
+from .figure_layout import save_png, tight_layout
 from .plot_events import event_times, mark_events
 from .plots_errors import plot_estimation_errors
 from .styles import method_label, method_style, run_label
@@ -59,7 +60,7 @@ def plot_states(scenario, results, title=None):
     axes[-1, 1].set_xlabel("time (s)")
     handles, names = axes[0, 0].get_legend_handles_labels()
     h = fig.get_figheight()
-    fig.tight_layout(rect=(0, 0, 1, 1 - 0.6 / h))
+    tight_layout(fig, rect=(0, 0, 1, 1 - 0.6 / h))
     fig.suptitle(title or f"Controlled states: {scenario.name}", y=1 - 0.08 / h, va="top")
     fig.legend(handles, names, loc="upper center", ncol=len(names), fontsize=8, frameon=False,
                bbox_to_anchor=(0.5, 1 - 0.3 / h))
@@ -146,7 +147,7 @@ def plot_spikes(scenario, result, window=None):
     ax2.grid(True, alpha=0.3)
     if window:
         ax2.set_xlim(*window)
-    fig.tight_layout()
+    tight_layout(fig)
     return fig
 
 
@@ -168,10 +169,7 @@ def write_run_figures(out_dir, scenario, results):
     written = []
 
     def save(fig, name):
-        path = out / name
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        written.append(path)
+        written.append(save_png(fig, out / name, 110))
 
     save(plot_states(scenario, results), "states.png")
     save(plot_estimation_errors(scenario, results), "estimation_errors.png")

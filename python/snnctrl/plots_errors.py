@@ -14,6 +14,7 @@ gives the transient's peak.
 
 import numpy as np
 
+from .figure_layout import tight_layout
 from .labels import state_axis_labels
 from .plot_events import event_times, mark_events
 from .styles import method_style, run_label
@@ -167,5 +168,5 @@ def plot_estimation_errors(scenario, results, title=None):
     fig.suptitle(f"{title}\n"
                  f"(log scale; y fitted to t >= {TRANSIENT_SHARE * (scenario.steps * scenario.dt):.3g} s, the steady state"
                  f"{'; red: outliers / silencing' if events else ''})", fontsize=10.5)
-    fig.tight_layout(rect=(0, 0.75 / fig.get_figheight(), 1, 1))
+    tight_layout(fig, rect=(0, 0.75 / fig.get_figheight(), 1, 1))
     return fig

@@ -3,8 +3,11 @@
 // non-finite estimator is divergence for every method.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "scenarios.hpp"
 #include "snnctrl/closed_loop.hpp"
@@ -182,4 +185,26 @@ TEST(LoopRules, DistinctNeuronsCountsEachNeuronOnce) {
   EXPECT_EQ(distinct_neurons({1, 1}), 1);
   EXPECT_EQ(distinct_neurons({3, 2, 1}), 3);
   EXPECT_DOUBLE_EQ(active_fraction(distinct_neurons({5, 2, 5}), 8), 0.25);
+}
+
+TEST(LoopRules, DistinctNeuronsForgetsEarlierCalls) {
+  // The per-thread stamps of one call must not count (or hide) a neuron in the next.
+  EXPECT_EQ(distinct_neurons({7, 7, 3}), 2);
+  EXPECT_EQ(distinct_neurons({7, 3, 7, 3}), 2);
+  EXPECT_EQ(distinct_neurons({999999, 2, 999999, 5}), 3);  // a large index grows the stamps
+  EXPECT_EQ(distinct_neurons({2, 2}), 1);
+  std::vector<int> many;  // against a sort, on lists with repeats in many orders
+  std::uint64_t state = 12345;
+  for (int call = 0; call < 200; ++call) {
+    many.clear();
+    const int length = 2 + call % 60;
+    for (int j = 0; j < length; ++j) {
+      state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+      many.push_back(static_cast<int>((state >> 33) % (1 + call % 40)));
+    }
+    std::vector<int> sorted = many;
+    std::sort(sorted.begin(), sorted.end());
+    const int expected = static_cast<int>(std::unique(sorted.begin(), sorted.end()) - sorted.begin());
+    EXPECT_EQ(distinct_neurons(many), expected) << "call " << call;
+  }
 }

@@ -5,9 +5,9 @@ it. matplotlib is imported inside the functions, so importing this module neithe
 imports it nor chooses a backend (``snnctrl reproduce`` selects Agg).
 """
 
-import pathlib
-
 import numpy as np
+
+from ..figure_layout import save_png, tight_layout
 
 
 #: Colour of each preset family (methods take theirs from :func:`snnctrl.styles.method_style`).
@@ -88,13 +88,7 @@ def save(fig, path):
     fig : matplotlib.figure.Figure
     path : str or pathlib.Path
     """
-    path = pathlib.Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DPI)
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
-    return path
+    return save_png(fig, path, DPI)
 
 
 def _titled(plot, scenario, results, title):
@@ -188,7 +182,7 @@ def spikes_figure(scenario, result, title, marks=None, zoom=None):
         if j == 0:
             a.set_ylabel(f"neuron {lo_n}..{hi_n}", fontsize=8)
             b.set_ylabel("active (%)")
-    fig.tight_layout()
+    tight_layout(fig)
     return fig
 
 
@@ -250,5 +244,5 @@ def distribution_figure(state_labels, groups, paper, title):
         ax.grid(True, axis="y", alpha=0.3)
     axes[0, 0].legend(fontsize=7)
     fig.suptitle(title)
-    fig.tight_layout()
+    tight_layout(fig)
     return fig

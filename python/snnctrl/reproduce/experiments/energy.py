@@ -12,6 +12,7 @@ spikes per step are measured, the rest are counts.
 import numpy as np
 
 from ... import energy
+from ...figure_layout import tight_layout
 from ...presets import load_scenario
 from ..rows import overall, spikes_percent
 from ..stats import fmt
@@ -158,5 +159,5 @@ def _energy_figure(case, curves):
            title=f"{case}: energy per step")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
-    fig.tight_layout()
+    tight_layout(fig)
     return fig

@@ -4,6 +4,7 @@ method of the registry with the MSIF estimator."""
 
 import numpy as np
 
+from ...figure_layout import tight_layout
 from .. import figures
 from ..rows import overall
 from ..sweep import make_entry, methods_with_estimator, settings
@@ -57,5 +58,5 @@ def _boxes_figure(title, groups, ylabel):
     ax.set_xticklabels([f"{f}\n{m}" for f, m, _ in groups], fontsize=7)
     ax.set(yscale="log", ylabel=ylabel, title=title)
     ax.grid(True, axis="y", alpha=0.3)
-    fig.tight_layout()
+    tight_layout(fig)
     return fig

@@ -3,6 +3,7 @@ times 0.01 .. 1000; error normalised to the preset cell, spike share per cell.""
 
 import numpy as np
 
+from ...figure_layout import tight_layout
 from .. import figures
 from ..rows import overall, spikes_percent
 from ..stats import fmt
@@ -109,5 +110,5 @@ def _munu_figure(title, mu_mults, nu_mults, normalized, spike_percent, failed, m
     ax.set_yticklabels([f"{mu0 * m:.2g}" for m in mu_mults], fontsize=8)
     ax.set(xlabel="nu", ylabel="mu")
     ax.set_title(title, fontsize=10)
-    fig.tight_layout()
+    tight_layout(fig)
     return fig

@@ -4,6 +4,7 @@ run that raises ``SimulationDiverged`` counts as failed."""
 
 import numpy as np
 
+from ...figure_layout import tight_layout
 from .. import figures
 from ..rows import overall, overall_of
 from ..stats import fmt_mean_std
@@ -152,5 +153,5 @@ def _network_size_figure(case, curves, names, claims=None):
         ax.grid(True, which="both", alpha=0.3)
     axes[0, -1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     fig.suptitle(f"{case}: averaged error after t_avg vs N (mean over the panel's states)")
-    fig.tight_layout()
+    tight_layout(fig)
     return fig

@@ -4,6 +4,7 @@ phase, against the same seeds intact."""
 
 import numpy as np
 
+from ...figure_layout import tight_layout
 from ...labels import state_labels
 from ...styles import method_label, method_style
 from .. import figures
@@ -156,7 +157,7 @@ def _silencing_figure(title, phases, series):
         ax.set_ylabel(f"mean |x_i - x_hat_i| ({u})" if u else "mean |x_i - x_hat_i|")
     a.legend(fontsize=7)
     fig.suptitle(title)
-    fig.tight_layout()
+    tight_layout(fig)
     return fig
 
 
@@ -200,5 +201,5 @@ def _silencing_timeseries_figure(scenario, silenced, intact, times, fractions, t
     for ax in axes:
         ax.grid(True, alpha=0.3)
     fig.suptitle(title)
-    fig.tight_layout()
+    tight_layout(fig)
     return fig

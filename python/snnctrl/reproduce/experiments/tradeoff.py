@@ -3,6 +3,7 @@ decoder scale ``network.D_scale``, on every preset family."""
 
 import numpy as np
 
+from ...figure_layout import tight_layout
 from .. import figures
 from ..rows import overall, overall_of, spikes_percent
 from ..stats import fmt, fmt_mean_std
@@ -102,5 +103,5 @@ def _tradeoff_figure(title, curves, units):
         ax.grid(True, which="both", alpha=0.3)
     axes[0, 0].legend(fontsize=8)
     fig.suptitle(title)
-    fig.tight_layout()
+    tight_layout(fig)
     return fig

@@ -1,0 +1,88 @@
+"""Laying out and writing figures without matplotlib's repeated measuring.
+
+Two costs of matplotlib 3.6+ that give nothing back here (docs/performance.md, "The
+report's figures"):
+
+* ``Figure.tight_layout(rect=...)`` measures every Axes' tight bounding box twice, once
+  to find the margins and once more, unchanged, to fit them into ``rect``;
+  :func:`tight_layout` measures each Axes once per call, which gives the same layout.
+* After ``tight_layout`` the figure keeps a placeholder layout engine, and ``savefig``
+  then draws the whole figure once without rendering before it draws it for the file;
+  :func:`save_png` removes the placeholder first (nothing is left for it to lay out), so
+  the figure is drawn once. Both give the same PNG bytes.
+"""
+
+import pathlib
+
+__all__ = ["tight_layout", "save_png"]
+
+
+class _MeasuredOnce:
+    """An Axes' ``get_tightbbox``, answering repeated calls with the same arguments from the first."""
+
+    def __init__(self, measure):
+        self._measure, self._seen = measure, {}
+
+    def __call__(self, renderer=None, *args, **kwargs):
+        key = (id(renderer), args, tuple(sorted(kwargs.items(), key=lambda kv: kv[0])))
+        try:
+            return self._seen[key]
+        except KeyError:
+            box = self._seen[key] = self._measure(renderer, *args, **kwargs)
+            return box
+        except TypeError:  # an unhashable argument: measure, as matplotlib would
+            return self._measure(renderer, *args, **kwargs)
+
+
+def tight_layout(fig, rect=None):
+    """``fig.tight_layout(rect=rect)``, measuring each Axes' tight bounding box once.
+
+    Nothing moves while matplotlib lays the figure out (it applies the result at the end),
+    so the second measurement it makes when ``rect`` is given equals the first.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    rect : tuple of 4 float, optional
+        ``(left, bottom, right, top)`` in figure coordinates that the subplots, labels
+        included, fit into, as for :meth:`matplotlib.figure.Figure.tight_layout`.
+    """
+    patched = []
+    try:
+        for ax in fig.axes:
+            if "get_tightbbox" not in vars(ax):
+                ax.get_tightbbox = _MeasuredOnce(ax.get_tightbbox)
+                patched.append(ax)
+        fig.tight_layout(rect=rect)
+    finally:
+        for ax in patched:
+            del ax.get_tightbbox
+
+
+def save_png(fig, path, dpi):
+    """Write ``fig`` as a PNG at ``dpi``, drawing it once, and close it; returns the path.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        Laid out already (or not at all): a layout engine it holds is dropped, not run.
+    path : str or pathlib.Path
+    dpi : float
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    import matplotlib as mpl
+    import matplotlib.pyplot as plt
+    from matplotlib.layout_engine import PlaceHolderLayoutEngine
+
+    path = pathlib.Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    # set_layout_engine(None) means "no engine" only while the rc asks for none by default.
+    no_default = not (mpl.rcParams["figure.autolayout"] or mpl.rcParams["figure.constrained_layout.use"])
+    if no_default and isinstance(fig.get_layout_engine(), PlaceHolderLayoutEngine):
+        fig.set_layout_engine(None)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
