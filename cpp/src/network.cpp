@@ -130,8 +130,12 @@ void SpikeCodingNetwork::update_effective_thresholds() {
     T32_.resize(N);
     for (long i = 0; i < N; ++i) T32_[i] = active_[i] ? static_cast<float>(T_(i)) : kNeverFires<float>;
   } else {
+    // The paper-code rule fires at V >= T: there +inf would still fire an infinite V, a NaN
+    // never fires (the impulse loop takes margins V - T > 0, where +inf never fires).
+    const double never = cfg_.spike_mode == SpikeMode::PaperCode ? std::numeric_limits<double>::quiet_NaN()
+                                                                   : kNeverFires<double>;
     T_eff_.resize(N);
-    for (long i = 0; i < N; ++i) T_eff_(i) = active_[i] ? T_(i) : kNeverFires<double>;
+    for (long i = 0; i < N; ++i) T_eff_(i) = active_[i] ? T_(i) : never;
   }
 }
 

@@ -2,8 +2,9 @@
 // lanes round exactly as at the baseline). Only called when the CPU reports AVX2.
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 #if defined(__AVX2__)
-#include <immintrin.h>  // codes_as_floats only
+#include <immintrin.h>  // codes_as_floats and lane_mask only
 #endif
 
 #include "snnctrl/network_kernels.hpp"

@@ -1,6 +1,10 @@
 // The kernels at the compiler's baseline (SSE2 on x86-64): the fallback every CPU runs.
 #include <cmath>
 #include <cstring>
+#include <type_traits>
+#if defined(__SSE2__)
+#include <emmintrin.h>  // lane_mask only
+#endif
 
 #include "snnctrl/network_kernels.hpp"
 

@@ -569,50 +569,106 @@ void paper_voltages(const PaperVoltagePass& a) {
 
 // h and -lam passed by value: the loops below keep them (and their arrays) in registers,
 // where reading them through the pass would reload them after every store.
-template <class T>
-inline T paper_rate(double h, double neg_lam, T r, T s) {
-  auto g = [&](T x) { return h * (neg_lam * x + s); };
-  const T q1 = g(r);
-  const T q2 = g(r + 0.5 * q1);
-  const T q3 = g(r + 0.5 * q2);
-  const T q4 = g(r + q3);
-  return r + (((q1 + 2.0 * q2) + 2.0 * q3) + q4) / 6.0;
+// kU independent groups (vectors, or one double) stage by stage, so that their RK4
+// chains, each about 70 cycles of dependent latency with its division, run side by side
+// instead of one after another in the out-of-order window. Every lane sees the same
+// operations in the same order as a single group. (The voltage pass, written the same
+// way, timed no faster: its loads already give the window independent work.)
+template <int kU, class T>
+inline void paper_rates(double h, double neg_lam, const T* r, const T* s, T* out) {
+  T q1[kU], q2[kU], q3[kU], q4[kU];
+  for (int u = 0; u < kU; ++u) q1[u] = h * (neg_lam * r[u] + s[u]);
+  for (int u = 0; u < kU; ++u) q2[u] = h * (neg_lam * (r[u] + 0.5 * q1[u]) + s[u]);
+  for (int u = 0; u < kU; ++u) q3[u] = h * (neg_lam * (r[u] + 0.5 * q2[u]) + s[u]);
+  for (int u = 0; u < kU; ++u) q4[u] = h * (neg_lam * (r[u] + q3[u]) + s[u]);
+  for (int u = 0; u < kU; ++u) out[u] = r[u] + (((q1[u] + 2.0 * q2[u]) + 2.0 * q3[u]) + q4[u]) / 6.0;
 }
 
-// Two passes. The first forms s and the rates vector by vector, its only scalar work the
-// active flags' byte loads, so that the out-of-order core can overlap the RK4 chains of
-// several vectors (measured: a few percent; the chain's division bounds it). The
-// second lists the spikes from s, branch-free (in the published rule's large networks
-// about 40 % of the neurons fire a step, at random, so a branch per neuron mispredicts
-// often): the index always written, the count advanced by 0 or 1.
+// The lanes of a comparison result as bits (lane l at bit l): one movemask where the
+// level has it, else lane by lane.
+template <int kBytes>
+struct LaneMask {
+  template <class I>
+  static int of(I fire) {
+    int mask = 0;
+    for (int l = 0; l < kBytes / 8; ++l) mask |= static_cast<int>(fire[l] & 1) << l;
+    return mask;
+  }
+};
+#if defined(__AVX2__)
+template <>
+struct LaneMask<32> {
+  template <class I>
+  static int of(I fire) { return _mm256_movemask_pd(reinterpret_cast<__m256d>(fire)); }
+};
+#endif
+#if defined(__SSE2__)
+template <>
+struct LaneMask<16> {
+  template <class I>
+  static int of(I fire) { return _mm_movemask_pd(reinterpret_cast<__m128d>(fire)); }
+};
+#endif
+
+// One pass, vector by vector: the threshold check, s, the rates, and the spikes listed
+// from the vector's mask without a branch (in the published rule's large networks about
+// 40 % of the neurons fire a step, at random, so a branch per neuron mispredicts often).
+// Silenced neurons carry a NaN threshold (network.cpp), so no flags are read: the
+// vector work has no scalar loads, and the out-of-order core overlaps the RK4 chains of
+// several vectors (the chain's division bounds it).
+// Lane numbers of the set bits of a kWidth<double>-bit mask, in increasing order (the
+// rest 0): a vector's spikes are listed by writing all kWidth entries and advancing the
+// count by the number of set bits, with no branch on the mask.
+struct SpikeLanes {
+  int lane[1 << kWidth<double>][kWidth<double>] = {};
+  int count[1 << kWidth<double>] = {};
+  constexpr SpikeLanes() {
+    for (int mask = 0; mask < (1 << kWidth<double>); ++mask)
+      for (int l = 0; l < kWidth<double>; ++l)
+        if (mask >> l & 1) lane[mask][count[mask]++] = l;
+  }
+};
+constexpr SpikeLanes kSpikeLanes{};
+
 long paper_fire_rates(const PaperRatePass& a) {
   typedef Lanes<double>::V V;
   typedef Lanes<double>::I I;
   constexpr long W = kWidth<double>;
+  constexpr int kU = 4;  // vectors side by side (paper_rates)
   const double h = a.h, neg_lam = -a.lam;
   const double *Vp = a.V, *Tp = a.T;
-  const char* act = a.active;
   double *rp = a.r, *sp = a.s;
-  const long N = a.N;
-  long i = 0;
-  for (; i + W <= N; i += W) {
-    I active;
-    for (int l = 0; l < W; ++l) active[l] = act[i + l];
-    const I fire = (load<V>(Vp + i) >= load<V>(Tp + i)) & (active != 0);  // NaN never fires
-    const V s = fire ? V{} + 1.0 : V{};
-    store(sp + i, s);
-    store(rp + i, paper_rate(h, neg_lam, load<V>(rp + i), s));
-  }
-  for (; i < N; ++i) {
-    const bool fire = act[i] && Vp[i] >= Tp[i];
-    sp[i] = fire ? 1.0 : 0.0;
-    rp[i] = paper_rate(h, neg_lam, rp[i], sp[i]);
-  }
   int* spikes = a.spikes;
-  long count = 0;
-  for (long k = 0; k < N; ++k) {
-    spikes[count] = static_cast<int>(k);
-    count += sp[k] != 0.0;
+  const long N = a.N;
+  long count = 0, i = 0;
+  auto vectors = [&](auto group) {  // group = integral_constant: this many vectors from i
+    constexpr int U = decltype(group)::value;
+    V r[U], s[U], out[U];
+    for (int u = 0; u < U; ++u) {
+      const long o = i + u * W;
+      const I fire = load<V>(Vp + o) >= load<V>(Tp + o);  // a NaN (V, or a silenced T) never fires
+      s[u] = fire ? V{} + 1.0 : V{};
+      r[u] = load<V>(rp + o);
+      const int mask = LaneMask<kVectorBytes>::of(fire);
+      for (int l = 0; l < W; ++l) spikes[count + l] = static_cast<int>(o) + kSpikeLanes.lane[mask][l];  // count <= o
+      count += kSpikeLanes.count[mask];
+    }
+    paper_rates<U>(h, neg_lam, r, s, out);
+    for (int u = 0; u < U; ++u) {
+      store(sp + i + u * W, s[u]);
+      store(rp + i + u * W, out[u]);
+    }
+    i += U * W;
+  };
+  while (i + kU * W <= N) vectors(std::integral_constant<int, kU>{});
+  while (i + W <= N) vectors(std::integral_constant<int, 1>{});
+  for (; i < N; ++i) {
+    const bool fire = Vp[i] >= Tp[i];
+    const double s = fire ? 1.0 : 0.0;
+    sp[i] = s;
+    paper_rates<1>(h, neg_lam, rp + i, &s, rp + i);
+    spikes[count] = static_cast<int>(i);
+    count += fire;
   }
   return count;
 }

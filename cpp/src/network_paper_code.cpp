@@ -115,8 +115,7 @@ void SpikeCodingNetwork::step_paper_code(const Drive& d) {
   rates.r = r_.data();
   rates.s = s;
   rates.V = V_.data();
-  rates.T = T_.data();
-  rates.active = active_.data();
+  rates.T = T_eff_.data();  // NaN where silenced
   rates.spikes = spikes_.data();
   rates.N = N;
   rates.h = h;

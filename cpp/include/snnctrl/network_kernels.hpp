@@ -69,17 +69,16 @@ struct PaperVoltagePass {
   bool one_draw = false;
   double one_draw_gain = 0;
 };
-// The threshold check and the rates, in one pass: s_i = 1 where neuron i is active and
-// V_i >= T_i, else 0 (written to s, the indices of the s_i = 1 to spikes in increasing
+// The threshold check and the rates, in one pass: s_i = 1 where V_i >= T_i (never for a
+// NaN T_i), else 0 (written to s, the indices of the s_i = 1 to spikes in increasing
 // order, their number returned); then r_i' = -lam r_i + s_i by RK4: q(x) = h (-lam x +
 // s_i), stages as above.
 struct PaperRatePass {
   double* r = nullptr;
   double* s = nullptr;
   const double* V = nullptr;
-  const double* T = nullptr;
-  const char* active = nullptr;
-  int* spikes = nullptr;  // room for N
+  const double* T = nullptr;  // NaN for a neuron that must not fire (silenced)
+  int* spikes = nullptr;      // room for N
   long N = 0;
   double h = 0, lam = 0;
 };
