@@ -81,25 +81,21 @@ void check_run_memory(const Scenario& s) {
 int distinct_neurons(const std::vector<int>& fired) {
   // Called every step: no allocation in the common case. The paper-code step records
   // each spiking neuron once in increasing order; impulse steps may repeat neurons, and
-  // there each neuron's first occurrence is counted with a per-thread stamp (O(spikes); a
-  // sort of the step's list was 10 % of a spike-heavy orbit run, docs/performance.md).
+  // there each neuron's first occurrence is counted in a per-thread bit set, cleared again
+  // from the same list (O(spikes), N / 8 bytes; a sort of the step's list was 10 % of a
+  // spike-heavy orbit run, docs/performance.md).
   if (std::adjacent_find(fired.begin(), fired.end(), std::greater_equal<int>()) == fired.end())
     return static_cast<int>(fired.size());
-  thread_local std::vector<std::uint32_t> stamp;  // neuron -> the call that last counted it
-  thread_local std::uint32_t call = 0;
-  if (++call == 0) {  // wrapped: no stamp may equal a new call's number
-    std::fill(stamp.begin(), stamp.end(), 0u);
-    call = 1;
-  }
+  thread_local std::vector<std::uint64_t> seen;
   int distinct = 0;
   for (int i : fired) {
-    const auto at = static_cast<std::size_t>(i);
-    if (at >= stamp.size()) stamp.resize(std::max(at + 1, 2 * stamp.size()), 0u);
-    if (stamp[at] != call) {
-      stamp[at] = call;
-      ++distinct;
-    }
+    const auto word = static_cast<std::size_t>(i) >> 6;
+    const std::uint64_t bit = std::uint64_t{1} << (i & 63);
+    if (word >= seen.size()) seen.resize(std::max(word + 1, 2 * seen.size()), 0u);
+    distinct += (seen[word] & bit) == 0;
+    seen[word] |= bit;
   }
+  for (int i : fired) seen[static_cast<std::size_t>(i) >> 6] = 0;  // all clear for the next call
   return distinct;
 }
 
