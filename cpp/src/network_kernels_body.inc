@@ -610,12 +610,6 @@ struct LaneMask<16> {
 };
 #endif
 
-// One pass, vector by vector: the threshold check, s, the rates, and the spikes listed
-// from the vector's mask without a branch (in the published rule's large networks about
-// 40 % of the neurons fire a step, at random, so a branch per neuron mispredicts often).
-// Silenced neurons carry a NaN threshold (network.cpp), so no flags are read: the
-// vector work has no scalar loads, and the out-of-order core overlaps the RK4 chains of
-// several vectors (the chain's division bounds it).
 // Lane numbers of the set bits of a kWidth<double>-bit mask, in increasing order (the
 // rest 0): a vector's spikes are listed by writing all kWidth entries and advancing the
 // count by the number of set bits, with no branch on the mask.
@@ -630,6 +624,12 @@ struct SpikeLanes {
 };
 constexpr SpikeLanes kSpikeLanes{};
 
+// One pass, vector by vector: the threshold check, s, the rates, and the spikes listed
+// from the vector's mask without a branch (in the published rule's large networks about
+// 40 % of the neurons fire a step, at random, so a branch per neuron mispredicts often).
+// Silenced neurons carry a NaN threshold (network.cpp), so no flags are read: the
+// vector work has no scalar loads, and the out-of-order core overlaps the RK4 chains of
+// several vectors (the chain's division bounds it).
 long paper_fire_rates(const PaperRatePass& a) {
   typedef Lanes<double>::V V;
   typedef Lanes<double>::I I;
