@@ -4,7 +4,7 @@
 #include <cstring>
 #include <type_traits>
 #if defined(__AVX2__)
-#include <immintrin.h>  // codes_as_floats and lane_mask only
+#include <immintrin.h>  // codes_as_floats and LaneMask only
 #endif
 
 #include "snnctrl/network_kernels.hpp"

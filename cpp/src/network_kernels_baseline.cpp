@@ -3,7 +3,7 @@
 #include <cstring>
 #include <type_traits>
 #if defined(__SSE2__)
-#include <emmintrin.h>  // lane_mask only
+#include <emmintrin.h>  // LaneMask only
 #endif
 
 #include "snnctrl/network_kernels.hpp"

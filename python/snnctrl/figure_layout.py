@@ -1,7 +1,7 @@
 """Laying out and writing figures without matplotlib's repeated measuring.
 
 Two costs of matplotlib 3.6+ that give nothing back here (docs/performance.md, "The
-report's figures"):
+report's figures drawn once, the paper-code rate pass, distinct neurons"):
 
 * ``Figure.tight_layout(rect=...)`` measures every Axes' tight bounding box twice, once
   to find the margins and once more, unchanged, to fit them into ``rect``;
@@ -24,12 +24,12 @@ class _MeasuredOnce:
         self._measure, self._seen = measure, {}
 
     def __call__(self, renderer=None, *args, **kwargs):
-        key = (id(renderer), args, tuple(sorted(kwargs.items(), key=lambda kv: kv[0])))
+        key = (id(renderer), args, tuple(sorted(kwargs.items())))  # keyword names are unique
         try:
             return self._seen[key]
         except KeyError:
-            box = self._seen[key] = self._measure(renderer, *args, **kwargs)
-            return box
+            self._seen[key] = self._measure(renderer, *args, **kwargs)
+            return self._seen[key]
         except TypeError:  # an unhashable argument: measure, as matplotlib would
             return self._measure(renderer, *args, **kwargs)
 
@@ -65,7 +65,9 @@ def save_png(fig, path, dpi):
     Parameters
     ----------
     fig : matplotlib.figure.Figure
-        Laid out already (or not at all): a layout engine it holds is dropped, not run.
+        Laid out already, or not at all. The placeholder engine ``tight_layout`` leaves is
+        dropped; a real engine (``layout="constrained"``, say) is kept and runs as in
+        ``savefig``.
     path : str or pathlib.Path
     dpi : float
 

@@ -6,8 +6,8 @@ import pathlib
 import matplotlib.pyplot as plt  # the backend is the caller's (the CLI picks Agg)
 import numpy as np
 
-from .labels import state_axis_labels
 from .figure_layout import save_png, tight_layout
+from .labels import state_axis_labels
 from .plot_events import event_times, mark_events
 from .plots_errors import plot_estimation_errors
 from .styles import method_label, method_style, run_label

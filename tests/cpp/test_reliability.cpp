@@ -188,10 +188,10 @@ TEST(LoopRules, DistinctNeuronsCountsEachNeuronOnce) {
 }
 
 TEST(LoopRules, DistinctNeuronsForgetsEarlierCalls) {
-  // The per-thread stamps of one call must not count (or hide) a neuron in the next.
+  // The per-thread bits of one call must not count (or hide) a neuron in the next.
   EXPECT_EQ(distinct_neurons({7, 7, 3}), 2);
   EXPECT_EQ(distinct_neurons({7, 3, 7, 3}), 2);
-  EXPECT_EQ(distinct_neurons({999999, 2, 999999, 5}), 3);  // a large index grows the stamps
+  EXPECT_EQ(distinct_neurons({999999, 2, 999999, 5}), 3);  // a large index grows the bit set
   EXPECT_EQ(distinct_neurons({2, 2}), 1);
   std::vector<int> many;  // against a sort, on lists with repeats in many orders
   std::uint64_t state = 12345;
