@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "snnctrl/network_scale.hpp"
+
 namespace snnctrl {
 
 Controller::Controller(const Scenario& s, std::string method)
@@ -133,14 +135,17 @@ class SpikingController final : public Controller {
   SpikingController(const Scenario& s, const std::string& method, bool full, FilterKind gain, std::uint64_t seed)
       : Controller(s, method),
         full_(full),
-        ref_input_(full && s.network.desired_state == DesiredState::Input),
-        cfg_(s.network),
+        cfg_(resolved_network(s.network, gain == FilterKind::Kalman)),
+        ref_input_(full && cfg_.desired_state == DesiredState::Input),
         gain_source_(gain, model_hat_, s),
-        network_(build_network(s, seed)) {
+        exact_weights_(s.estimator.integrator == FilterIntegrator::Exact),
+        // The Kalman gain of a sampled-update scenario enters the weights as lqg's own
+        // one-step map (docs/theory.md section 10): the spike-free limit is lqg.
+        sampled_map_(gain == FilterKind::Kalman && gain_source_.sampled() && exact_weights_),
+        network_(build_network(s, seed, gain == FilterKind::Kalman)) {
     if (s.estimator.time != FilterTime::Continuous)
       throw InvalidArgument("estimator.time", "spiking methods implement the continuous-time filter");
     build_silencing_schedule(s, seed);
-    exact_weights_ = s.estimator.integrator == FilterIntegrator::Exact;
     u_ext_ = -Kc_ * (estimate() - x_ref_);
   }
 
@@ -155,10 +160,15 @@ class SpikingController final : public Controller {
     const Vec& x_ref_dot = advance_reference(x_ref);
     apply_silencing(k_next);
     // Only the SIF's gain reads the innovation (the MSIF's depends on P alone).
-    if (gain_source_.kind() == FilterKind::SIF) innovation_ = z - model_hat_.C * estimate();
-    gain_source_.covariance_gain(innovation_, K_);
-    network_.step(drive(K_, z, u, x_ref_dot), k_next);
-    gain_source_.covariance_advance(K_);
+    if (sampled_map_) {
+      gain_source_.sampled_gain(K_);
+      network_.step(drive(K_, z, u, x_ref_dot), k_next);
+    } else {
+      if (gain_source_.kind() == FilterKind::SIF) innovation_ = z - model_hat_.C * estimate();
+      gain_source_.covariance_gain(innovation_, K_);
+      network_.step(drive(K_, z, u, x_ref_dot), k_next);
+      gain_source_.covariance_advance(K_);
+    }
     if (!full_) u_ext_ = -Kc_ * (estimate() - x_ref_);
   }
 
@@ -180,8 +190,22 @@ class SpikingController final : public Controller {
   }
 
  private:
-  SpikeCodingNetwork build_network(const Scenario& s, std::uint64_t seed) {
-    n_ = s.model.nx();
+  // The network keys left at "auto", resolved for this method: the Kalman-gain methods
+  // take the spike code of docs/theory.md section 10, the paper's methods the paper's.
+  static NetworkConfig resolved_network(NetworkConfig c, bool kalman) {
+    if (c.leak == VoltageLeak::Auto) c.leak = kalman ? VoltageLeak::Compensated : VoltageLeak::Leaky;
+    if (c.desired_state == DesiredState::Auto) c.desired_state = kalman ? DesiredState::Input : DesiredState::Decoded;
+    if (c.decoder_spread == DecoderSpread::Auto) c.decoder_spread = kalman ? DecoderSpread::Range : DecoderSpread::None;
+    return c;
+  }
+
+  SpikeCodingNetwork build_network(const Scenario& s0, std::uint64_t seed, bool kalman) {
+    n_ = s0.model.nx();
+    Scenario s = s0;
+    if (s.network.state_scale.size() == 0 && kalman) {  // unset: "auto" for the Kalman-gain methods
+      s.network.state_scale = auto_state_scale(s);
+      s.network.Dbar_scale = s.network.D_scale;
+    }
     scale_ = s.network.state_scale.size() ? s.network.state_scale : Vec::Ones(n_);
     inv_scale_ = scale_.cwiseInverse();
     const Vec& inv = inv_scale_;
@@ -191,7 +215,7 @@ class SpikingController final : public Controller {
     C_ = model_hat_.C * scale_.asDiagonal();
     Kc_S_ = Kc_ * scale_.asDiagonal();
     const Decoders dec = draw_decoders(s, seed);
-    D_ = dec.D;
+    D_ = cfg_.decoder_spread == DecoderSpread::Range ? spread_decoder(dec.D, decoder_spread(s, scale_)) : dec.D;
     Mat G = D_;
     if (full_ && !ref_input_) {
       G.resize(2 * n_, D_.cols());
@@ -244,22 +268,26 @@ class SpikingController final : public Controller {
       if (exact_weights_) {
         const Mat S = scale_.asDiagonal();
         const Mat Sinv = inv.asDiagonal();
-        const FilterPropagator p = exact_filter_propagator(model_hat_.A, model_hat_.B, model_hat_.C, K, dt_);
+        const FilterPropagator p = filter_map(K);
         F = Sinv * (p.Phi_x - Mat::Identity(n_, n_)) * S / dt_;
         Bn = Sinv * p.Phi_u / dt_;
         Kxi_ = Sinv * p.Phi_z / dt_;
       }
       drive_.L = Mat::Zero(m, m);
       drive_.c = Vec::Zero(m);
-      // Target derivative X' = c + L y (pure), then the leak form's lambda terms.
-      drive_.L.topLeftCorner(n_, n_) = F + lam * Mat::Identity(n_, n_);
+      // Target derivative X' = c + L y (pure), then the leak form's lambda terms. The
+      // sampled map is a one-step map of the step's start: held over the step, it is
+      // applied exactly (in L the rates' decay would shorten it by lambda h / 2).
+      drive_.L.topLeftCorner(n_, n_) = lam * Mat::Identity(n_, n_);
+      drive_.L_held = sampled_map_ || (full_ && ref_input_) ? Mat(Mat::Zero(m, m)) : Mat();
+      (sampled_map_ ? drive_.L_held : drive_.L).topLeftCorner(n_, n_) += F;
       if (full_) {
         const Mat BK = Bn * Kc_S_;
         if (ref_input_) {
           // The plant holds u over the step; the recurrent control current must too, or
           // it decays with r and the prediction lacks lambda h / 2 of B u each step
           // (7 % on the position errors at 0.33 % spikes, docs/theory.md section 8).
-          drive_.L_held = -BK;
+          drive_.L_held -= BK;
         } else {
           drive_.L.topLeftCorner(n_, n_) -= BK;
           drive_.L.topRightCorner(n_, n_) = BK;
@@ -282,21 +310,30 @@ class SpikingController final : public Controller {
     return drive_;
   }
 
+  // The filter's exact one-step map for the gain K: lqg's sampled update
+  // (I - K C)(Ad xhat + Bd u) + K z, or the Kalman-Bucy / MSIF ODE with u and z held.
+  FilterPropagator filter_map(const Mat& K) const {
+    if (!sampled_map_) return exact_filter_propagator(model_hat_.A, model_hat_.B, model_hat_.C, K, dt_);
+    const Mat IKC = Mat::Identity(n_, n_) - K * model_hat_.C;
+    return {IKC * gain_source_.Ad(), IKC * gain_source_.Bd(), K};
+  }
+
   bool full_;
-  bool ref_input_;  // Fig. 3 with the desired state as an input (network.desired_state = "input")
-  NetworkConfig cfg_;
+  NetworkConfig cfg_;  // the scenario's, "auto" keys resolved for the method
+  bool ref_input_;     // Fig. 3 with the desired state as an input (network.desired_state = "input")
   long n_ = 0;
   Vec scale_, inv_scale_;  // 1 / scale, kept: drive() needs it every step
   Mat K_;                  // the step's filter gain (kept: no allocation a step)
   Vec innovation_;         // z - C x_hat, formed for the SIF's gain only
   Mat A_, B_, C_, Kc_S_, D_;
   Estimator gain_source_;  // the filter's covariance and gain (data independent: MSIF, Kalman)
+  bool exact_weights_;     // the slow weights from the exact one-step map (estimator.integrator)
+  bool sampled_map_;       // ... and that map is lqg's sampled update
   SpikeCodingNetwork network_;
   std::vector<std::pair<long, std::vector<int>>> schedule_;
   Vec u_ext_;
   Drive drive_;            // cached: L is rebuilt only when the gain changes
   Mat drive_gain_, Kxi_, B_eff_;
-  bool exact_weights_ = true;
 };
 
 }  // namespace

@@ -433,6 +433,11 @@ void Estimator::paper_rk4(const Vec& u, const Vec& innovation) {
 void Estimator::step_discrete(const Vec& u, const Vec& z) {
   const Vec xp = Ad_ * x_ + Bd_ * u;
   const Vec innovation = z - C_ * xp;
+  sampled_covariance(innovation);
+  x_ = xp + K_ * innovation;
+}
+
+void Estimator::sampled_covariance(const Vec& innovation) {
   memo_begin('s');  // the sampled update
   if (memo_.read_gain(P_, K_)) {  // the covariance part from the record: the same K and P
     memo_.read_next(P_);
@@ -440,7 +445,12 @@ void Estimator::step_discrete(const Vec& u, const Vec& z) {
     sampled_covariance_step(innovation);
     memo_.record(K_, P_);
   }
-  x_ = xp + K_ * innovation;
+}
+
+void Estimator::sampled_gain(Mat& K) {
+  if (kind_ == FilterKind::SIF) throw InvalidArgument("method", "the SIF's gain reads the innovation");
+  sampled_covariance(Vec());
+  K = K_;
 }
 
 void Estimator::sampled_covariance_step(const Vec& innovation) {

@@ -1,37 +1,143 @@
 #include "snnctrl/network_scale.hpp"
 
 #include <cmath>
+#include <limits>
+#include <sstream>
+#include <vector>
 
+#include "snnctrl/filters.hpp"
 #include "snnctrl/riccati.hpp"
 
 namespace snnctrl {
 
 namespace {
+
 Mat estimator_A(const Scenario& s) { return s.estimator.model_scale * s.model.A; }
+
+std::string number(double v) {
+  std::ostringstream o;
+  o.precision(4);
+  o << v;
+  return o.str();
+}
+
+// M^(2^k), k = 0, 1, ... until it has decayed below rounding (Smith's doubling), so that
+// sum_k M^k W M^kT = doubling sums over these powers. Throws when M is not a contraction.
+std::vector<Mat> doubling_powers(const Mat& M) {
+  std::vector<Mat> powers{M};
+  for (int k = 0; k < 64; ++k) {
+    const Mat& P = powers.back();
+    if (P.cwiseAbs().maxCoeff() < 1e-18 * std::max(1.0, M.cwiseAbs().maxCoeff())) return powers;
+    powers.push_back(P * P);
+    if (!powers.back().allFinite()) break;
+  }
+  throw InvalidArgument("simulation.dt", "the sampled LQG loop does not settle (discrete Lyapunov sum diverges)");
+}
+
+// X = sum_k M^k W M^kT from the doubling powers of M.
+Mat lyapunov_sum(const std::vector<Mat>& powers, Mat X) {
+  for (const Mat& P : powers) X += P * X * P.transpose();
+  return X;
+}
+
 }  // namespace
 
-Vec steady_state_error_std(const Scenario& s) {
-  const long n = s.model.nx();
+Mat steady_prior_covariance(const Mat& A, const Mat& C, const Mat& Q, const Mat& R, const char* name) {
+  const long n = A.rows();
+  const Mat I = Mat::Identity(n, n);
+  Mat Ak = A.transpose();  // the filter DARE is the control DARE of (A^T, C^T)
+  Mat G = C.transpose() * R.llt().solve(C);
+  Mat H = Q;
+  for (int k = 0; k < 100; ++k) {
+    const Eigen::PartialPivLU<Mat> W(I + G * H);
+    const Mat WA = W.solve(Ak), WG = W.solve(G);
+    const Mat Hn = H + Ak.transpose() * H * WA;
+    G = G + Ak * WG * Ak.transpose();
+    Ak = Ak * WA;
+    const double change = (Hn - H).cwiseAbs().maxCoeff();
+    H = 0.5 * (Hn + Hn.transpose());
+    if (!H.allFinite()) break;
+    if (change <= 1e-15 * std::max(H.cwiseAbs().maxCoeff(), std::numeric_limits<double>::min())) return H;
+  }
+  throw InvalidArgument(name, "the Kalman filter has no steady state (its Riccati iteration does not converge): "
+                              "is every unstable or marginal mode seen by C, and Q, R finite?");
+}
+
+LqgLoop lqg_loop(const Scenario& s) {
+  const Mat A = estimator_A(s), &B = s.model.B, &C = s.model.C;
+  const long n = A.rows();
+  LqgLoop l;
+  l.Kc = lqr(A, B, s.Qc, s.Rc).K;  // validate() has refused a scenario without an LQR
+  const auto d = zoh(A, B, s.dt);
+  l.Ad = d.Ad;
+  l.Bd = d.Bd;
+  l.Qd = process_noise_covariance(A, s.noise.Q, s.dt);
+  const Mat I = Mat::Identity(n, n);
+  if (s.estimator.kalman_update == KalmanUpdate::Sampled) {
+    const Mat Pp = steady_prior_covariance(l.Ad, C, l.Qd, s.noise.R, "network.state_scale");
+    const Mat L = (C * Pp * C.transpose() + s.noise.R).llt().solve(C * Pp).transpose();
+    l.Phi_x = (I - L * C) * l.Ad;
+    l.Phi_u = (I - L * C) * l.Bd;
+    l.Phi_z = L;
+  } else {
+    const Mat Rc = s.estimator.measurement_density == MeasurementDensity::RTimesDt ? Mat(s.noise.R * s.dt) : s.noise.R;
+    // The Kalman-Bucy steady state: the LQR CARE of (A^T, C^T).
+    const Mat P = solve_care(A.transpose(), C.transpose(), s.noise.Q, Rc);
+    const FilterPropagator p = exact_filter_propagator(A, B, C, P * C.transpose() * Rc.inverse(), s.dt);
+    l.Phi_x = p.Phi_x;
+    l.Phi_u = p.Phi_u;
+    l.Phi_z = p.Phi_z;
+  }
+  return l;
+}
+
+Vec tolerated_jump(const Scenario& s) {
+  const LqgLoop l = lqg_loop(s);
   const Mat& C = s.model.C;
-  const Mat Rc = s.estimator.measurement_density == MeasurementDensity::RTimesDt ? Mat(s.noise.R * s.dt) : s.noise.R;
-  Vec sigma = Vec::Zero(n);
-  try {
-    // Filter Riccati A P + P A^T - P C^T Rc^-1 C P + Q = 0 is the LQR CARE of (A^T, C^T).
-    sigma = solve_care(estimator_A(s).transpose(), C.transpose(), s.noise.Q, Rc).diagonal().cwiseMax(0.0).cwiseSqrt();
-  } catch (const InvalidArgument&) {
-    // no stabilising solution (e.g. Q = 0 on a marginal mode): the fallbacks below
+  const long n = l.Ad.rows(), nz = C.rows();
+  const Mat I = Mat::Identity(n, n), Z = Mat::Zero(n, n);
+  // Loop state [x; xhat; e]: the network's estimate is the filter's with the coding error
+  // e_k, and its voltages carry the error over, so a step injects e_k - e_{k+1}.
+  Mat M = Mat::Zero(3 * n, 3 * n);
+  M.block(0, 0, n, n) = l.Ad;
+  M.block(0, n, n, n) = -l.Bd * l.Kc;
+  M.block(n, 0, n, n) = l.Phi_z * C * l.Ad;
+  M.block(n, n, n, n) = l.Phi_x - l.Phi_u * l.Kc - l.Phi_z * C * l.Bd * l.Kc;
+  M.block(n, 2 * n, n, n) = I;
+  const Eigen::VectorXcd poles = Eigen::EigenSolver<Mat>(M.topLeftCorner(2 * n, 2 * n), false).eigenvalues();
+  const double radius = poles.cwiseAbs().maxCoeff();
+  if (!(radius < 1.0))
+    throw InvalidArgument("simulation.dt", "the LQG loop designed in continuous time is unstable when sampled at dt = " +
+                                               number(s.dt) + " (largest closed-loop pole magnitude " + number(radius) +
+                                               "): take a smaller dt, or slower LQR weights Qc/Rc");
+  const std::vector<Mat> powers = doubling_powers(M);
+  Mat Gw(3 * n, n), Gn(3 * n, nz);
+  Gw << I, l.Phi_z * C, Z;
+  Gn << Mat::Zero(n, nz), l.Phi_z, Mat::Zero(n, nz);
+  const Vec var = lyapunov_sum(powers, Gw * l.Qd * Gw.transpose() + Gn * s.noise.R * Gn.transpose())
+                      .diagonal()
+                      .head(n);
+  const Vec range = state_range(s);
+  Vec jump(n);
+  for (long j = 0; j < n; ++j) {
+    Vec g = Vec::Zero(3 * n);
+    g(n + j) = -1.0;
+    g(2 * n + j) = 1.0;
+    const Vec per_unit = lyapunov_sum(powers, g * g.transpose()).diagonal().head(n);
+    double worst = std::numeric_limits<double>::infinity();  // min_i Var_i / G_ij over states with noise
+    for (long i = 0; i < n; ++i)
+      if (var(i) > 0 && per_unit(i) > 0) worst = std::min(worst, var(i) / per_unit(i));
+    const double tolerated =
+        std::sqrt(kCodingVarianceShare / (n * kCodingErrorPerJump * kCodingErrorPerJump) * worst);
+    const double own_size = std::max(range(j), std::sqrt(std::max(0.0, var(j))));
+    jump(j) = std::min(tolerated, own_size);
+    if (!(jump(j) > 0) || !std::isfinite(jump(j))) jump(j) = 1.0;  // neither noise nor motion: any unit
   }
-  const double floor = 1e-9 * sigma.maxCoeff();
-  for (long i = 0; i < n; ++i) {
-    if (sigma(i) > floor && std::isfinite(sigma(i))) continue;
-    const double p0 = std::sqrt(std::max(0.0, s.P0(i, i)));
-    sigma(i) = p0 > 0 ? p0 : 1.0;
-  }
-  return sigma;
+  return jump;
 }
 
 Vec state_range(const Scenario& s) {
-  Vec range = s.x0.cwiseAbs();
+  Vec range = s.x0.cwiseAbs().cwiseMax(s.xhat0.cwiseAbs()).cwiseMax((s.x0 - s.xhat0).cwiseAbs());
   for (long k = 0; k <= s.steps && s.x_ref.size(); ++k) range = range.cwiseMax(s.reference(k).cwiseAbs());
   try {
     const Mat A = estimator_A(s);
@@ -54,9 +160,23 @@ double decoder_entry_scale(const Scenario& s) {
   return c.normalize_columns ? c.D_scale / std::sqrt(static_cast<double>(s.model.nx())) : c.D_scale;
 }
 
-Vec auto_state_scale(const Scenario& s) {
-  const Vec jump = (steady_state_error_std(s) / kSpikesPerSigma).cwiseMax(state_range(s) / kSpikesPerRange);
-  return jump / decoder_entry_scale(s);
+Vec auto_state_scale(const Scenario& s) { return tolerated_jump(s) / decoder_entry_scale(s); }
+
+Vec decoder_spread(const Scenario& s, const Vec& scale) {
+  const Vec fine = scale * decoder_entry_scale(s);
+  return (state_range(s).array() / fine.array()).cwiseMax(1.0).matrix();
+}
+
+Mat spread_decoder(const Mat& D, const Vec& spread) {
+  const long N = D.cols();
+  const long fine = static_cast<long>(std::llround(kFineNeuronShare * static_cast<double>(N)));
+  const Eigen::ArrayXd log_spread = spread.array().log();
+  Mat out = D;
+  for (long j = fine; j < N; ++j) {
+    const double u = (static_cast<double>(j - fine) + 0.5) / static_cast<double>(N - fine);
+    out.col(j).array() *= (u * log_spread).exp();
+  }
+  return out;
 }
 
 }  // namespace snnctrl

@@ -353,11 +353,12 @@ Scenario scenario_from_config(const ConfigValue& raw) {
   s.x_ref = reference_of(*c.find("reference"), nx, s.steps, s.dt);
   s.noise.outliers = outliers_of(complete_items(get("faults", "outliers"), *find_field("faults", "outliers")));
   n.silencing = silencing_of(complete_items(get("faults", "silencing"), *find_field("faults", "silencing")));
-  if (auto_scale) {  // needs the model, noise, weights, P0 and reference read above
+  s.validate();
+  if (auto_scale) {  // needs the model, noise, weights, P0 and reference, validated above
     n.state_scale = auto_state_scale(s);
+    n.state_scale_auto = true;
     n.Dbar_scale = n.D_scale;  // the desired state coded as finely as the estimate (theory.md section 9)
   }
-  s.validate();
   return s;
 }
 

@@ -180,11 +180,18 @@ std::vector<FieldInfo> make_fields() {
       choice("network", "initial_rates", kInitialRatesNames,
              [](Scenario& s) -> InitialRates& { return s.network.initial_rates; }, "`pinv-D`: r0 = pinv(D) x0"),
       choice("network", "leak", kLeakNames, [](Scenario& s) -> VoltageLeak& { return s.network.leak; },
-             "`compensated`: voltages without the leak's loss (improved design)"),
+             "`compensated`: voltages without the leak's loss, the exact integrated coding error (improved design); "
+             "`auto`: compensated for snn-lqg and snn-kf+lqr, leaky for the paper's methods"),
       choice("network", "desired_state", kDesiredStateNames,
              [](Scenario& s) -> DesiredState& { return s.network.desired_state; },
              "single network (Fig. 3): `decoded`: the desired state is represented, x^D = Dbar r (Eqs. 19-24); "
-             "`input`: it enters the readout u = -K_c (D r - x^D) and the drive as an input (no Dbar)"),
+             "`input`: it enters the readout u = -K_c (D r - x^D) and the drive as an input (no Dbar); "
+             "`auto`: input for snn-lqg, decoded for the paper's methods"),
+      choice("network", "decoder_spread", kDecoderSpreadNames,
+             [](Scenario& s) -> DecoderSpread& { return s.network.decoder_spread; },
+             "decoder magnitudes: `none`: one Gaussian scale (the paper's); `range`: half the neurons at the fine "
+             "scale, the others spread log-uniformly up to the range each state travels (theory.md section 10); "
+             "`auto`: range for snn-lqg and snn-kf+lqr, none for the paper's methods"),
       integer("network", "max_spikes_per_step", 0, [](Scenario& s) -> int& { return s.network.max_spikes_per_step; },
               "runaway guard (0: 4 N + 100): more spikes in one step stop the run with an error"),
       choice("network", "precision", kPrecisionNames, [](Scenario& s) -> Precision& { return s.network.precision; },
@@ -195,8 +202,9 @@ std::vector<FieldInfo> make_fields() {
              "variance (equal in law, a quarter of the draws); `stage-draws`: a fresh draw at every stage, as the "
              "published code"),
       field("network", "state_scale", T::Vector, none,
-            "network coordinates x / scale (improved design); `\"auto\"`: from the filter's steady-state "
-            "error and the state's range, and Dbar drawn with D_scale (theory.md section 9)",
+            "network coordinates x / scale (improved design); `\"auto\"`: the largest spike each state's LQG "
+            "loop tolerates (theory.md section 10), and Dbar drawn with D_scale; unset: auto for snn-lqg and "
+            "snn-kf+lqr, 1 for the paper's methods",
             "nx", "none"),
       flag("network", "normalize_columns", false, [](Scenario& s) -> bool& { return s.network.normalize_columns; },
            "decoder columns scaled to norm D_scale"),

@@ -77,6 +77,10 @@ class Estimator {
   // the same K and P, read from the record of an earlier run when there is one.
   void covariance_gain(const Vec& innovation, Mat& K);
   void covariance_advance(const Mat& K);
+  // The sampled update's covariance part alone (Kalman or MSIF: it reads no data), through
+  // the covariance memo: K = the gain of the step's update, P advanced to its posterior.
+  // The one-step map is then xhat+ = (I - K C)(Ad xhat + Bd u) + K z.
+  void sampled_gain(Mat& K);
   // One full step: u held, z = the measurement at the end of the step.
   // prediction_noise: the published code's noisy predicted measurement (may be null).
   void step(const Vec& u, const Vec& z, Rng* prediction_noise);
@@ -85,6 +89,11 @@ class Estimator {
   const Mat& P() const { return P_; }
   const Mat& last_gain() const { return K_; }
   FilterKind kind() const { return kind_; }
+  // True when the filter takes each sample as a discrete update (step_discrete); then
+  // Ad() and Bd() are the exact ZOH of its model.
+  bool sampled() const { return sampled_; }
+  const Mat& Ad() const { return Ad_; }
+  const Mat& Bd() const { return Bd_; }
   void set_state(const Vec& x, const Mat& P, const Mat& K) {
     x_ = x;
     P_ = P;
@@ -99,6 +108,8 @@ class Estimator {
   // step_discrete's K and P (the SIF's K reads the innovation): ZOH prediction, gain,
   // Joseph-form update.
   void sampled_covariance_step(const Vec& innovation);
+  // sampled_covariance_step's K and P, or the same read from the covariance memo.
+  void sampled_covariance(const Vec& innovation);
   // step_continuous's published-code RK4 over rk4_scratch_ (the same bits, no allocation).
   void paper_rk4(const Vec& u, const Vec& innovation);
 

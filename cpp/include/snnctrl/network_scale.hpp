@@ -1,30 +1,64 @@
-// network.state_scale = "auto": the network's coordinates picked from the scenario alone
-// (docs/theory.md section 9).
+// The spike code of the Kalman-gain networks (docs/theory.md section 10): how large one
+// spike may be in each state (the network's coordinates, network.state_scale = "auto")
+// and how the decoder magnitudes spread over the range a state travels
+// (network.decoder_spread = "range"). Computed from the scenario alone; never a silent
+// fallback: a scenario whose LQG loop cannot be formed is refused with the reason.
 #pragma once
 #include "snnctrl/scenario.hpp"
 
 namespace snnctrl {
 
-// One spike moves a state by about (scale x decoder entry); the rule makes that
-// 1 / kSpikesPerSigma of the filter's steady-state error std ...
-constexpr double kSpikesPerSigma = 2.0;
-// ... unless the state's range (its LQR transient from x0, the reference) would then
-// take more than kSpikesPerRange jumps to cross: then range / kSpikesPerRange.
-constexpr double kSpikesPerRange = 5000.0;
+// The coding error may add this share to the LQG variance of every state (the spikes'
+// size is the largest that keeps it there), split equally over the network coordinates.
+constexpr double kCodingVarianceShare = 0.01;
+// Standard deviation of the coding error along one coordinate, in units of one spike's
+// jump in it (the greedy rule keeps the error inside half a decoder column).
+constexpr double kCodingErrorPerJump = 0.5;
+// The share of neurons at the fine scale under decoder_spread = "range"; the others
+// spread log-uniformly from the fine scale up to the state's range.
+constexpr double kFineNeuronShare = 0.5;
 
-// sqrt of the diagonal of the steady-state Kalman-Bucy error covariance of the estimator
-// model (model_scale * A, C, Q, the filter's measurement density). Falls back to
-// sqrt(diag P0), then to 1, state by state, where the steady state is zero or undefined.
-Vec steady_state_error_std(const Scenario& s);
+// The sampled LQG loop the spike code is sized for: plant, Kalman filter one-step map
+// (sampled update or Kalman-Bucy flow, as estimator.kalman_update says) and LQR gain.
+struct LqgLoop {
+  Mat Ad, Bd, Qd;               // exact ZOH of the estimator model and its process noise
+  Mat Phi_x, Phi_u, Phi_z;      // xhat+ = Phi_x xhat + Phi_u u + Phi_z z+
+  Mat Kc;                       // u = -Kc xhat
+};
+// Throws InvalidArgument naming the key and the cause (no LQR, no filter steady state,
+// a loop unstable under the scenario's sampling).
+LqgLoop lqg_loop(const Scenario& s);
+
+// The largest jump per state (state units) that the LQG loop tolerates:
+// jump_j^2 = kCodingVarianceShare / (n kCodingErrorPerJump^2) min_i Var_i / G_ij, with
+// Var_i the LQG closed-loop variance of state i and G_ij the variance of state i per unit
+// variance of coding error in coordinate j (discrete Lyapunov equations of the loop with
+// the coding error as the first difference it injects into the estimate); capped at the
+// state's own size max(range_j, sqrt(Var_j)).
+Vec tolerated_jump(const Scenario& s);
 
 // max_k |x_i[k]| of the noise-free LQR loop from x0 over the run (exact ZOH of
-// A - B K_c on the estimator model), and of the reference.
+// A - B K_c on the estimator model), of |xhat0| and of the reference.
 Vec state_range(const Scenario& s);
 
 // The RMS entry of the decoder D the spiking methods will use (what one spike adds).
 double decoder_entry_scale(const Scenario& s);
 
-// max(sigma / kSpikesPerSigma, range / kSpikesPerRange) / decoder_entry_scale.
+// tolerated_jump / decoder_entry_scale: network.state_scale = "auto".
 Vec auto_state_scale(const Scenario& s);
+
+// Per state, the range it travels in fine jumps (>= 1): max(1, range_i / (scale_i d)).
+Vec decoder_spread(const Scenario& s, const Vec& scale);
+
+// D with column j's entry in state i multiplied by spread_i^u_j: u_j = 0 for the first
+// kFineNeuronShare of the neurons, then evenly spaced in (0, 1] (a fixed order, so that a
+// seed gives the same network).
+Mat spread_decoder(const Mat& D, const Vec& spread);
+
+// Stabilising solution X of the filter DARE
+//   X = A X A^T - A X C^T (C X C^T + R)^-1 C X A^T + Q
+// (the steady prior covariance), by the structure-preserving doubling algorithm.
+// Throws InvalidArgument(name, ...) when it does not converge.
+Mat steady_prior_covariance(const Mat& A, const Mat& C, const Mat& Q, const Mat& R, const char* name);
 
 }  // namespace snnctrl

@@ -21,7 +21,8 @@ enum class Feedback { Estimate, TrueState };
 enum class SpikeMode { Impulse, PaperCode };
 enum class FastWeights { Boerlin, PaperCode };
 enum class InitialRates { PinvStacked, PinvD };
-enum class VoltageLeak { Leaky, Compensated };
+// Auto: compensated for the Kalman-gain methods (snn-lqg, snn-kf+lqr), leaky for the paper's.
+enum class VoltageLeak { Auto, Leaky, Compensated };
 // Voltages and decoder of the impulse-mode hot loop (docs/performance.md).
 enum class Precision { Float64, Float32 };
 // The paper-code step's voltage noise: one draw a step with the four RK4 stage draws'
@@ -29,7 +30,11 @@ enum class Precision { Float64, Float32 };
 // published code does.
 enum class PaperNoise { OneDraw, StageDraws };
 // Fig. 3's desired state: represented by the network (x^D = Dbar r, Eqs. 19-24) or an input.
-enum class DesiredState { Decoded, Input };
+// Auto: an input for the Kalman-gain methods, represented for the paper's.
+enum class DesiredState { Auto, Decoded, Input };
+// Decoder magnitudes (docs/theory.md section 10): none spread (the paper's Gaussian decoder),
+// or spread over the range each state travels; Auto: range for the Kalman-gain methods.
+enum class DecoderSpread { Auto, None, Range };
 
 struct Outlier {
   double t = 0;       // time of the outlier sample
@@ -73,12 +78,14 @@ struct NetworkConfig {
   FastWeights fast_weights = FastWeights::Boerlin;
   double threshold_divisor = 2.0;
   InitialRates initial_rates = InitialRates::PinvStacked;
-  VoltageLeak leak = VoltageLeak::Leaky;
-  DesiredState desired_state = DesiredState::Decoded;
+  VoltageLeak leak = VoltageLeak::Auto;
+  DesiredState desired_state = DesiredState::Auto;
+  DecoderSpread decoder_spread = DecoderSpread::Auto;
   int max_spikes_per_step = 0;   // 0: 4 N + 100
   Precision precision = Precision::Float64;
   PaperNoise paper_noise = PaperNoise::OneDraw;
   Vec state_scale;               // empty: none; else network coordinates xi = x / scale
+  bool state_scale_auto = false;  // "auto" given: state_scale was computed (network_scale.hpp)
   bool normalize_columns = false;  // decoder columns scaled to norm D_scale (Slijkhuis style)
   std::vector<Silencing> silencing;
   bool dense_reference = false;  // tests only: form every N x N matrix of the paper

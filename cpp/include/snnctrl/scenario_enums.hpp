@@ -37,14 +37,19 @@ inline const EnumTable<FastWeights> kFastWeightsNames = {{FastWeights::Boerlin, 
                                                          {FastWeights::PaperCode, "paper-code"}};
 inline const EnumTable<InitialRates> kInitialRatesNames = {{InitialRates::PinvStacked, "pinv-stacked"},
                                                            {InitialRates::PinvD, "pinv-D"}};
-inline const EnumTable<VoltageLeak> kLeakNames = {{VoltageLeak::Leaky, "leaky"},
+inline const EnumTable<VoltageLeak> kLeakNames = {{VoltageLeak::Auto, "auto"},
+                                                  {VoltageLeak::Leaky, "leaky"},
                                                   {VoltageLeak::Compensated, "compensated"}};
 inline const EnumTable<Precision> kPrecisionNames = {{Precision::Float64, "float64"},
                                                      {Precision::Float32, "float32"}};
 inline const EnumTable<PaperNoise> kPaperNoiseNames = {{PaperNoise::OneDraw, "one-draw"},
                                                        {PaperNoise::StageDraws, "stage-draws"}};
-inline const EnumTable<DesiredState> kDesiredStateNames = {{DesiredState::Decoded, "decoded"},
+inline const EnumTable<DesiredState> kDesiredStateNames = {{DesiredState::Auto, "auto"},
+                                                          {DesiredState::Decoded, "decoded"},
                                                           {DesiredState::Input, "input"}};
+inline const EnumTable<DecoderSpread> kDecoderSpreadNames = {{DecoderSpread::Auto, "auto"},
+                                                            {DecoderSpread::None, "none"},
+                                                            {DecoderSpread::Range, "range"}};
 
 // The names of a table, in order.
 template <class E>
