@@ -41,6 +41,8 @@ void bind_closed_loop(py::module_& m) {
       .def_property_readonly("P_diag", [](const R& r) -> const Mat& { return r.P_diag; }, ref,
                              "diagonal of the estimator covariance per step")
       .def_property_readonly("lqr_gain", [](const R& r) -> const Mat& { return r.lqr_gain; }, ref, "LQR gain K_c")
+      .def_property_readonly("state_scale", [](const R& r) -> const Vec& { return r.state_scale; }, ref,
+                             "spiking methods: the network coordinates x / scale it used (empty otherwise)")
       .def_property_readonly(
           "spike_steps", [](py::object self) { return view(self.cast<const R&>().spike_steps, self); },
           "step of each spike")

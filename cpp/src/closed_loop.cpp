@@ -43,6 +43,7 @@ void run_loop(const Scenario& s, const std::string& method, std::uint64_t seed, 
   r.method = method;
   r.seed = seed;
   r.lqr_gain = ctrl->lqr_gain();
+  r.state_scale = ctrl->state_scale();
   r.t = Vec::LinSpaced(K + 1, 0.0, K * s.dt);
   r.x.resize(K + 1, nx);
   r.x_hat.resize(K + 1, nx);

@@ -175,6 +175,7 @@ class SpikingController final : public Controller {
   void estimate_into(Vec& out) const override { out = scale_.asDiagonal() * network_.decoded().head(n_); }
   void covariance_diagonal_into(Vec& out) const override { out = gain_source_.P().diagonal(); }
   const SpikeCodingNetwork* network() const override { return &network_; }
+  Vec state_scale() const override { return scale_; }
   std::unique_ptr<Controller> clone() const override { return std::make_unique<SpikingController>(*this); }
   void save(ByteWriter& w) const override {
     Controller::save(w);

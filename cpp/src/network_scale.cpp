@@ -21,6 +21,8 @@ std::string number(double v) {
   return o.str();
 }
 
+double spectral_radius(const Mat& M) { return Eigen::EigenSolver<Mat>(M, false).eigenvalues().cwiseAbs().maxCoeff(); }
+
 // M^(2^k), k = 0, 1, ... until it has decayed below rounding (Smith's doubling), so that
 // sum_k M^k W M^kT = doubling sums over these powers. Throws when M is not a contraction.
 std::vector<Mat> doubling_powers(const Mat& M) {
@@ -66,13 +68,13 @@ Mat steady_prior_covariance(const Mat& A, const Mat& C, const Mat& Q, const Mat&
 LqgLoop lqg_loop(const Scenario& s) {
   const Mat A = estimator_A(s), &B = s.model.B, &C = s.model.C;
   const long n = A.rows();
+  const Mat I = Mat::Identity(n, n);
   LqgLoop l;
   l.Kc = lqr(A, B, s.Qc, s.Rc).K;  // validate() has refused a scenario without an LQR
   const auto d = zoh(A, B, s.dt);
   l.Ad = d.Ad;
   l.Bd = d.Bd;
   l.Qd = process_noise_covariance(A, s.noise.Q, s.dt);
-  const Mat I = Mat::Identity(n, n);
   if (s.estimator.kalman_update == KalmanUpdate::Sampled) {
     const Mat Pp = steady_prior_covariance(l.Ad, C, l.Qd, s.noise.R, "network.state_scale");
     const Mat L = (C * Pp * C.transpose() + s.noise.R).llt().solve(C * Pp).transpose();
@@ -88,6 +90,20 @@ LqgLoop lqg_loop(const Scenario& s) {
     l.Phi_u = p.Phi_u;
     l.Phi_z = p.Phi_z;
   }
+  // The loop's poles are the filter error's and the sampled LQR's (separation).
+  const double filter_radius = spectral_radius(s.estimator.kalman_update == KalmanUpdate::Sampled
+                                                   ? Mat((I - l.Phi_z * C) * l.Ad)
+                                                   : l.Phi_x);
+  if (!(filter_radius < 1.0))
+    throw InvalidArgument("network.state_scale", "\"auto\" needs the Kalman filter's steady state, and it is not "
+                                                 "stable (pole magnitude " + number(filter_radius) +
+                                                 "): a marginal mode without process noise? Give noise.Q on it, "
+                                                 "or network.state_scale explicitly");
+  const double lqr_radius = spectral_radius(l.Ad - l.Bd * l.Kc);
+  if (!(lqr_radius < 1.0))
+    throw InvalidArgument("simulation.dt", "the LQR designed in continuous time is unstable when sampled at dt = " +
+                                               number(s.dt) + " (closed-loop pole magnitude " + number(lqr_radius) +
+                                               "): take a smaller dt, or slower LQR weights Qc/Rc");
   return l;
 }
 
@@ -104,12 +120,6 @@ Vec tolerated_jump(const Scenario& s) {
   M.block(n, 0, n, n) = l.Phi_z * C * l.Ad;
   M.block(n, n, n, n) = l.Phi_x - l.Phi_u * l.Kc - l.Phi_z * C * l.Bd * l.Kc;
   M.block(n, 2 * n, n, n) = I;
-  const Eigen::VectorXcd poles = Eigen::EigenSolver<Mat>(M.topLeftCorner(2 * n, 2 * n), false).eigenvalues();
-  const double radius = poles.cwiseAbs().maxCoeff();
-  if (!(radius < 1.0))
-    throw InvalidArgument("simulation.dt", "the LQG loop designed in continuous time is unstable when sampled at dt = " +
-                                               number(s.dt) + " (largest closed-loop pole magnitude " + number(radius) +
-                                               "): take a smaller dt, or slower LQR weights Qc/Rc");
   const std::vector<Mat> powers = doubling_powers(M);
   Mat Gw(3 * n, n), Gn(3 * n, nz);
   Gw << I, l.Phi_z * C, Z;

@@ -33,6 +33,9 @@ class SimulationResult:
         Diagonal of the estimator covariance, shape ``(steps + 1, nx)``.
     lqr_gain : numpy.ndarray
         LQR gain ``K_c``.
+    state_scale : numpy.ndarray
+        Spiking methods: the network coordinates ``x / state_scale`` the run used (the
+        scenario's, or the one ``"auto"`` computed); empty otherwise.
     spike_steps, spike_neurons : numpy.ndarray
         Spike events as (step, neuron) pairs (spiking methods; empty otherwise).
     active_count, active_fraction : numpy.ndarray
@@ -53,8 +56,8 @@ class SimulationResult:
     """
 
     #: The arrays the core records, by name.
-    ARRAYS = ("t", "x", "x_hat", "u", "z", "P_diag", "lqr_gain", "spike_steps", "spike_neurons", "active_count",
-              "active_fraction", "silenced_count")
+    ARRAYS = ("t", "x", "x_hat", "u", "z", "P_diag", "lqr_gain", "state_scale", "spike_steps", "spike_neurons",
+              "active_count", "active_fraction", "silenced_count")
 
     def __init__(self, raw, t_avg, dt=float("nan")):
         self.raw = raw
@@ -103,13 +106,23 @@ class SimulationResult:
 
     @property
     def spike_fraction(self):
-        """Spikes emitted / (N x steps); NaN for non-spiking methods."""
-        return self.spike_count / (self.N * self.steps) if self.N else float("nan")
+        """Spikes emitted / (N x steps); NaN for non-spiking methods and a run with no complete step."""
+        return self.spike_count / (self.N * self.steps) if self.N and self.steps else float("nan")
+
+    @property
+    def spikes_per_step(self):
+        """Spikes emitted per step; NaN for non-spiking methods and a run with no complete step."""
+        return self.spike_count / self.steps if self.N and self.steps else float("nan")
+
+    @property
+    def worst_step_spikes(self):
+        """The most spikes emitted in one step (0 for non-spiking methods)."""
+        return int(np.bincount(self.spike_steps).max()) if self.spike_steps.size else 0
 
     @property
     def max_active_fraction(self):
         """Largest share of neurons active in one step; NaN for non-spiking methods."""
-        return float(np.max(self.active_fraction)) if self.N else float("nan")
+        return float(np.max(self.active_fraction)) if self.N and self.active_fraction.size else float("nan")
 
     @property
     def delta_v(self):
@@ -123,8 +136,8 @@ class SimulationResult:
 
     @property
     def saturated_share(self):
-        """Share of the steps whose applied control was clipped to ``controller.u_max``."""
-        return self.saturated_steps / self.steps
+        """Share of the steps whose applied control was clipped to ``controller.u_max`` (NaN: no step)."""
+        return self.saturated_steps / self.steps if self.steps else float("nan")
 
     def summary(self):
         """Metrics as a JSON-ready dictionary.
@@ -140,7 +153,8 @@ class SimulationResult:
                "saturated_share": self.saturated_share, "wall_s": self.wall_seconds}
         if self.is_spiking:
             out.update(spike_fraction=self.spike_fraction, max_active_fraction=self.max_active_fraction,
-                       spike_count=self.spike_count, N=self.N)
+                       spike_count=self.spike_count, worst_step_spikes=self.worst_step_spikes, N=self.N,
+                       state_scale=self.state_scale.tolist())
         return out
 
     def __repr__(self):

@@ -148,26 +148,53 @@ TEST(ExactFilterPropagator, MatchesFineIntegration) {
   EXPECT_LT((p.Phi_x * x + p.Phi_u * u + p.Phi_z * z - y).cwiseAbs().maxCoeff(), 1e-13);
 }
 
-TEST(NetworkScale, AutoFollowsTheSteadyStateErrorAndTheRange) {
+TEST(NetworkScale, TheFilterDareHasTheSteadyPriorCovariance) {
   Scenario s = fixtures::workbench();
-  const Vec scale = auto_state_scale(s);
-  const Mat Rc = s.noise.R * s.dt;
-  // Rebuild P from the scale and check the filter Riccati equation on its diagonal.
-  const Mat P = solve_care(s.model.A.transpose(), s.model.C.transpose(), s.noise.Q, Rc);
-  const Mat res = s.model.A * P + P * s.model.A.transpose() + s.noise.Q -
-                  P * s.model.C.transpose() * Rc.inverse() * s.model.C * P;
-  EXPECT_LT(res.norm(), 1e-9 * P.norm());
-  const Vec range = state_range(s);
-  // the LQR transient from x0 = [10, 1]: x1 overshoots |x0_1| a little while x2 = 1 decays
-  EXPECT_GT(range(0), 10.0);
-  EXPECT_LT(range(0), 10.1);
-  EXPECT_GE(range(1), 1.0);
-  for (long i = 0; i < 2; ++i)
-    EXPECT_DOUBLE_EQ(scale(i), std::max(std::sqrt(P(i, i)) / kSpikesPerSigma, range(i) / kSpikesPerRange) /
-                                   s.network.D_scale);
+  const auto d = zoh(s.model.A, s.model.B, s.dt);
+  const Mat Qd = process_noise_covariance(s.model.A, s.noise.Q, s.dt);
+  const Mat& C = s.model.C;
+  const Mat X = steady_prior_covariance(d.Ad, C, Qd, s.noise.R, "test");
+  const Mat Kx = d.Ad * X * C.transpose() * (C * X * C.transpose() + s.noise.R).inverse();
+  const Mat res = d.Ad * X * d.Ad.transpose() - Kx * C * X * d.Ad.transpose() + Qd - X;
+  EXPECT_LT(res.norm(), 1e-12 * X.norm());
+}
+
+TEST(NetworkScale, AutoScaleIsCovariantWithTheStateUnits) {
+  // x' = T x: the jump of state j scales with T_j (T powers of two: exact arithmetic in
+  // the transform, so only the solvers' rounding differs).
+  Scenario s = fixtures::workbench();
+  const Vec jump = tolerated_jump(s);
+  Vec t(2);
+  t << 1024.0, 1.0 / 64.0;
+  Scenario u = s;
+  const Mat T = t.asDiagonal(), Ti = t.cwiseInverse().asDiagonal();
+  u.model = LinearModel(T * s.model.A * Ti, T * s.model.B, s.model.C * Ti);
+  u.noise.Q = T * s.noise.Q * T;
+  u.Qc = Ti * s.Qc * Ti;
+  u.x0 = T * s.x0;
+  u.xhat0 = T * s.xhat0;
+  u.P0 = T * s.P0 * T;
+  const Vec jump_u = tolerated_jump(u);
+  for (long i = 0; i < 2; ++i) EXPECT_NEAR(jump_u(i) / (t(i) * jump(i)), 1.0, 1e-9);
   s.network.normalize_columns = true;  // decoder entries D_scale / sqrt(n)
-  EXPECT_DOUBLE_EQ(auto_state_scale(s)(0), scale(0) * std::sqrt(2.0));
-  s.noise.Q.setZero();  // no steady state on the marginal double integrator: P0 takes over
-  const Vec fallback = auto_state_scale(s);
-  for (long i = 0; i < 2; ++i) EXPECT_GT(fallback(i), 0.0);
+  EXPECT_DOUBLE_EQ(auto_state_scale(s)(0), jump(0) / (s.network.D_scale / std::sqrt(2.0)));
+}
+
+TEST(NetworkScale, AutoRefusesWhatItCannotSizeAndSaysWhy) {
+  Scenario s = fixtures::workbench();
+  s.noise.Q.setZero();  // a marginal double integrator without process noise: no stable steady filter
+  try {
+    tolerated_jump(s);
+    FAIL() << "expected a refusal";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("network.state_scale"), std::string::npos) << e.what();
+  }
+  s = fixtures::workbench();
+  s.Qc *= 1e8;  // poles far beyond 1 / dt: the continuous design is unstable when sampled
+  try {
+    tolerated_jump(s);
+    FAIL() << "expected a refusal";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("simulation.dt"), std::string::npos) << e.what();
+  }
 }

@@ -18,12 +18,8 @@ def plant(name, **overrides):
     return snnctrl.load_scenario(str(PLANTS / f"{name}.toml")).with_overrides(overrides)
 
 
-def test_auto_scale_makes_one_spike_half_a_steady_state_sigma():
+def test_auto_scale_is_kept_and_dbar_coded_as_finely():
     sc = plant("cartpole")
-    # python-control's lqe: the Kalman-Bucy steady state with the sampled noise's density R dt.
-    _, P, _ = control.lqe(sc.A, np.eye(4), sc.C, np.diag([1e-6, 1e-4, 1e-6, 1e-4]), 1e-4 * sc.dt * np.eye(2))
-    # here the range term (LQR transient / 5000) is smaller: the sigma term decides
-    assert np.allclose(sc.state_scale * 0.25, np.sqrt(np.diag(P)) / 2, rtol=1e-8)
     assert sc.config["network"]["Dbar_scale"] != 0.25 and sc._core.to_text().count("network.Dbar_scale 0.25") == 1
     fixed = sc.with_overrides({"network.state_scale": list(sc.state_scale), "network.Dbar_scale": 0.25})
     assert np.array_equal(snnctrl.simulate(sc, "snn-lqg", seed=1).x, snnctrl.simulate(fixed, "snn-lqg", seed=1).x)

@@ -15,6 +15,7 @@ struct SimulationResult {
   Mat x, x_hat, u, z;    // rows are time steps
   Mat P_diag;            // diagonal of the estimator covariance
   Mat lqr_gain;
+  Vec state_scale;       // spiking methods: the network's coordinates x / scale (empty otherwise)
   // Spiking methods: events as (step, neuron); per step the number of distinct neurons
   // that spiked, its share of N, and the number of silenced neurons.
   std::vector<long> spike_steps;

@@ -33,6 +33,8 @@ class Controller {
   Vec covariance_diagonal() const;
   // Spiking controllers only.
   virtual const SpikeCodingNetwork* network() const { return nullptr; }
+  // The network's coordinates x / scale (spiking methods; empty otherwise).
+  virtual Vec state_scale() const { return {}; }
   // Deep copy (FMU get/set state) and byte serialisation of the dynamic state.
   virtual std::unique_ptr<Controller> clone() const = 0;
   virtual void save(ByteWriter& w) const;
