@@ -170,7 +170,11 @@ double decoder_entry_scale(const Scenario& s) {
   return c.normalize_columns ? c.D_scale / std::sqrt(static_cast<double>(s.model.nx())) : c.D_scale;
 }
 
-Vec auto_state_scale(const Scenario& s) { return tolerated_jump(s) / decoder_entry_scale(s); }
+Vec auto_state_scale(const Scenario& s) {
+  // A power of two: a change of units by powers of two then moves the scale exactly, and
+  // the network's coordinates (hence its spikes) do not change at all.
+  return (tolerated_jump(s) / decoder_entry_scale(s)).unaryExpr([](double v) { return std::exp2(std::round(std::log2(v))); });
+}
 
 Vec decoder_spread(const Scenario& s, const Vec& scale) {
   const Vec fine = scale * decoder_entry_scale(s);

@@ -44,7 +44,8 @@ Vec state_range(const Scenario& s);
 // The RMS entry of the decoder D the spiking methods will use (what one spike adds).
 double decoder_entry_scale(const Scenario& s);
 
-// tolerated_jump / decoder_entry_scale: network.state_scale = "auto".
+// tolerated_jump / decoder_entry_scale rounded to the nearest power of two (in log2):
+// network.state_scale = "auto".
 Vec auto_state_scale(const Scenario& s);
 
 // Per state, the range it travels in fine jumps (>= 1): max(1, range_i / (scale_i d)).
