@@ -122,7 +122,17 @@ def linear_scenario(theta0=0.6, t_final=8.0, t_avg=4.0):
 
 
 def _diagonal(value):
-    """The diagonal of a scenario matrix given as a number, a flat list or rows."""
+    """The diagonal of a scenario matrix.
+
+    Parameters
+    ----------
+    value : float, list or list of lists
+        A number, a flat list (the diagonal) or rows.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
     a = np.asarray(value, dtype=float)
     return np.diag(a) if a.ndim == 2 else np.broadcast_to(a, (1,) if a.ndim == 0 else a.shape).copy()
 
@@ -144,27 +154,53 @@ def _noise(scenario):
 
 
 class _StepwiseController:
-    """The step-wise API's controller behind the loop's interface."""
+    """The step-wise API's controller behind the loop's interface.
+
+    Parameters
+    ----------
+    scenario : snnctrl.Scenario
+    method : str
+    seed : int
+    """
 
     def __init__(self, scenario, method, seed):
         self.c = snnctrl.Controller(scenario, method, seed=seed)
 
     def control(self):
+        """The control to apply over the next step (numpy.ndarray)."""
         return self.c.control()
 
     def update(self, z, u):
+        """Advance the controller over one step.
+
+        Parameters
+        ----------
+        z : numpy.ndarray
+            Measurement at the end of the step.
+        u : numpy.ndarray
+            Control applied during it.
+        """
         self.c.update(z, u)
 
     @property
     def spikes(self):
+        """Spikes of the last step (int)."""
         return len(self.c.spikes)
 
     def close(self):
-        pass
+        """Nothing to release."""
 
 
 class _FmuController:
-    """An exported controller FMU (FMI 2 co-simulation) stepped by fmpy."""
+    """An exported controller FMU (FMI 2 co-simulation) stepped by fmpy.
+
+    Parameters
+    ----------
+    fmu_path : str or pathlib.Path
+        The ``.fmu`` file.
+    seed : int
+        Its ``seed`` parameter (set in initialisation mode).
+    """
 
     def __init__(self, fmu_path, seed):
         from fmpy import extract, read_model_description
@@ -185,6 +221,16 @@ class _FmuController:
         self.nx = len(self._vector("x_hat"))
 
     def _vector(self, name):
+        """Value references of ``name[1], name[2], ...``.
+
+        Parameters
+        ----------
+        name : str
+
+        Returns
+        -------
+        list of int
+        """
         refs, i = [], 1
         while f"{name}[{i}]" in self.refs:
             refs.append(self.refs[f"{name}[{i}]"])
@@ -192,9 +238,19 @@ class _FmuController:
         return refs
 
     def control(self):
+        """The FMU's output ``u`` (numpy.ndarray)."""
         return np.array(self.fmu.getReal(self._vector("u")))
 
     def update(self, z, u):
+        """Feed ``z`` and a zero desired state, then one communication step.
+
+        Parameters
+        ----------
+        z : numpy.ndarray
+            Measurement at the end of the step.
+        u : numpy.ndarray
+            Control applied during it (the FMU holds its own).
+        """
         self.fmu.setReal(self._vector("z"), [float(v) for v in z])
         self.fmu.setReal(self._vector("x_ref"), [0.0] * self.nx)
         self.fmu.doStep(currentCommunicationPoint=self.k * self.dt, communicationStepSize=self.dt)
@@ -202,10 +258,12 @@ class _FmuController:
 
     @property
     def spikes(self):
+        """Spikes of the last communication step (int; 0 for a non-spiking method)."""
         ref = self.refs.get("spikes")
         return int(self.fmu.getInteger([ref])[0]) if ref is not None else 0
 
     def close(self):
+        """Terminate and free the instance, remove its extracted folder."""
         self.fmu.terminate()
         self.fmu.freeInstance()
         shutil.rmtree(self.dir, ignore_errors=True)
@@ -359,7 +417,17 @@ def compare(methods=("snn-lqg",), seeds=5, theta0=0.6, fmu=True, t_final=8.0):
 
 
 def markdown(result):
-    """:func:`compare`'s result as a Markdown table (str)."""
+    """:func:`compare`'s result as a Markdown table.
+
+    Parameters
+    ----------
+    result : dict
+        From :func:`compare`.
+
+    Returns
+    -------
+    str
+    """
     out = [f"Nonlinear cart-pole from theta0 = {result['theta0']} rad, seeds 0-{result['seeds'] - 1}", "",
            "| path | method | averaged abs x (x, v, theta, omega) | ratio vs lqg | J | J ratio | spikes/step | failures |",
            "|---|---|---|---|---|---|---|---|"]
@@ -378,7 +446,13 @@ def markdown(result):
 
 
 def main(argv=None):
-    """Run :func:`compare` and print its table."""
+    """Run :func:`compare` and print its table.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments (default ``sys.argv[1:]``).
+    """
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seeds", type=int, default=5, help="seeds 0..S-1 (default 5)")
     p.add_argument("--theta0", type=float, default=0.6, help="initial pole angle (rad), default 0.6")

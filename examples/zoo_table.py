@@ -85,7 +85,19 @@ def plant_files(plants=None, subset="all"):
 
 
 def _matrix(value, n, m=None):
-    """A scenario matrix (number, flat list = diagonal, or rows) as an n x m array."""
+    """A scenario matrix as an array.
+
+    Parameters
+    ----------
+    value : float, list or list of lists
+        A number (times the identity), a flat list (the diagonal) or rows.
+    n, m : int
+        Rows and columns (``m`` defaults to ``n``) for a number.
+
+    Returns
+    -------
+    numpy.ndarray
+    """
     a = np.asarray(value, dtype=float)
     m = n if m is None else m
     if a.ndim == 0:
@@ -165,14 +177,34 @@ def rescale_scenario(scenario, T):
 
 
 def _renamed(scenario, name):
-    """A copy of a scenario under another name."""
+    """A copy of a scenario under another name.
+
+    Parameters
+    ----------
+    scenario : snnctrl.Scenario
+    name : str
+
+    Returns
+    -------
+    snnctrl.Scenario
+    """
     cfg = dict(scenario.config)
     cfg["name"] = name
     return snnctrl.Scenario(cfg, source=scenario.source)
 
 
 def _file_name(path):
-    """The ``name`` of a scenario file that does not validate (its stem if unreadable)."""
+    """The ``name`` of a scenario file that does not validate.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+
+    Returns
+    -------
+    str
+        Its top-level ``name``, or the file's stem if it has none or is not TOML.
+    """
     try:
         import tomllib
     except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
@@ -185,7 +217,23 @@ def _file_name(path):
 
 
 def _failure(seed, exc=None, diverged=None):
-    """One failure record {seed, kind, message} from an exception or a kept divergence."""
+    """One failure record from an exception or a kept divergence.
+
+    Parameters
+    ----------
+    seed : int or None
+        The run's seed (None: the scenario as a whole).
+    exc : Exception, optional
+        The exception raised: a ValueError (a ``ScenarioError`` when read, or the core
+        refusing the design when run) is ``refused``, anything else ``error``.
+    diverged : dict, optional
+        ``SimulationResult.diverged``: state -1 is the ``spike cap``, others ``divergence``.
+
+    Returns
+    -------
+    dict
+        ``seed``, ``kind``, ``step`` (or None), ``message``.
+    """
     if diverged is not None:
         kind = "spike cap" if diverged["state"] == -1 else "divergence"
         return {"seed": seed, "kind": kind, "step": diverged["step"], "message": diverged["message"]}
@@ -239,12 +287,45 @@ def run_seed(scenario, method, seed, keep_x=False):
 
 
 def _dims(scenario):
-    """``(n, m, p)`` of a scenario."""
+    """States, inputs and measurements of a scenario.
+
+    Parameters
+    ----------
+    scenario : snnctrl.Scenario
+
+    Returns
+    -------
+    tuple of int
+        ``(n, m, p)``.
+    """
     return scenario.nx, scenario.B.shape[1], scenario.C.shape[0]
 
 
 def _summarise(name, path, dims, method, runs, base):
-    """One table row from the per-seed runs of a method and those of lqg."""
+    """One table row from the per-seed runs of a method and those of lqg.
+
+    Parameters
+    ----------
+    name : str
+        Plant label.
+    path : str or pathlib.Path
+        Its file.
+    dims : tuple of int
+        ``(n, m, p)``.
+    method : str
+    runs : dict
+        Seed -> :func:`run_seed` result of the method.
+    base : dict
+        Seed -> :func:`run_seed` result of lqg (the pairing).
+
+    Returns
+    -------
+    dict
+        ``plant, file, n, m, p, method, seeds, seeds_ok`` (both finished), ``ratio`` (mean
+        paired ratio per state), ``ratio_seeds``, ``worst``, ``worst_state`` (0-based),
+        ``avg_abs_state`` (per seed), ``spike_share``, ``spikes_per_step``,
+        ``worst_step_spikes``, ``failures``, ``ms_per_step``.
+    """
     ok = [s for s, r in runs.items() if r["avg"] is not None and base.get(s, {}).get("avg") is not None]
     ratios = [runs[s]["avg"] / base[s]["avg"] for s in ok]
     ratio = np.mean(ratios, axis=0) if ratios else None
@@ -271,7 +352,25 @@ def _summarise(name, path, dims, method, runs, base):
 
 
 def _refused_row(name, path, method, seeds, exc, dims=(None, None, None)):
-    """The row of a scenario that could not be read (every seed failed as ``refused``)."""
+    """The row of a scenario that could not be read or built (every seed ``refused``).
+
+    Parameters
+    ----------
+    name : str
+        Plant label.
+    path : str or pathlib.Path
+    method : str
+    seeds : list of int
+    exc : Exception
+        Why it was refused.
+    dims : tuple, optional
+        ``(n, m, p)`` if known.
+
+    Returns
+    -------
+    dict
+        A row as :func:`_summarise` makes, with no finished seed.
+    """
     fails = [_failure(s, exc) for s in seeds]
     return {"plant": name, "file": str(path), "n": dims[0], "m": dims[1], "p": dims[2], "method": method,
             "seeds": list(seeds), "seeds_ok": [], "ratio": None, "ratio_seeds": [], "worst": None,
@@ -398,7 +497,19 @@ def plant_rows(path, methods, seeds, rescaled=False):
 
 
 def _failure_text(failures):
-    """Failures grouped by kind: ``"divergence: seeds 1, 3 (step 120); refused: ..."``."""
+    """Failures grouped by kind, for a table cell.
+
+    Parameters
+    ----------
+    failures : list of dict
+        :func:`_failure` records.
+
+    Returns
+    -------
+    str
+        ``"divergence: seeds 1, 3 (first at step 120): message; ..."`` (``-`` for none),
+        without ``|``.
+    """
     if not failures:
         return "-"
     parts = []
@@ -414,7 +525,19 @@ def _failure_text(failures):
 
 
 def _num(v, fmt):
-    """A number for the table, ``-`` for None."""
+    """A number for the table.
+
+    Parameters
+    ----------
+    v : float, int or None
+    fmt : str
+        Format specification.
+
+    Returns
+    -------
+    str
+        ``-`` for None or NaN.
+    """
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, fmt)
 
 
@@ -462,7 +585,19 @@ def markdown(rows, checks=None):
 
 
 def _jsonable(obj):
-    """Rows and checks with numpy values and int keys made JSON-friendly (runs dropped)."""
+    """Rows and checks made JSON-friendly.
+
+    Parameters
+    ----------
+    obj : object
+        Nested dicts, lists, numpy arrays and scalars.
+
+    Returns
+    -------
+    object
+        The same with lists and plain numbers, string keys, and the ``runs`` entries
+        (per-seed trajectories) dropped.
+    """
     if isinstance(obj, dict):
         return {str(k): _jsonable(v) for k, v in obj.items() if k != "runs"}
     if isinstance(obj, (list, tuple)):
@@ -520,14 +655,52 @@ def table(plants=None, methods=("snn-lqg",), seeds=5, subset="all", rescaled=Fal
             "seconds": time.perf_counter() - t0}
 
 
+def nonlinear(methods, seeds):
+    """The nonlinear cart-pole of examples/zoo_nonlinear.py on the same methods and seeds.
+
+    Parameters
+    ----------
+    methods : list of str
+    seeds : int
+
+    Returns
+    -------
+    dict
+        :func:`zoo_nonlinear.compare`'s result with ``markdown`` added; the FMU path
+        only when fmpy is importable (``fmu`` says whether it ran).
+    """
+    sys.path.insert(0, str(HERE))
+    try:
+        import zoo_nonlinear
+    finally:
+        sys.path.pop(0)
+    try:
+        import fmpy  # noqa: F401 - only whether it is there
+        fmu = True
+    except ModuleNotFoundError:
+        fmu = False
+    res = zoo_nonlinear.compare(methods, seeds, fmu=fmu)
+    res["fmu"] = fmu
+    res["markdown"] = zoo_nonlinear.markdown(res) + ("" if fmu else "\n\n(FMU path skipped: fmpy not installed)")
+    return res
+
+
 def main(argv=None):
-    """Print the zoo table (and write the JSON)."""
+    """Print the zoo table (and write the JSON).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments (default ``sys.argv[1:]``).
+    """
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seeds", type=int, default=5, help="seeds 0..S-1 (default 5)")
     p.add_argument("--methods", default="snn-lqg", help="comma-separated methods compared with lqg (default snn-lqg)")
     p.add_argument("--subset", choices=("all", "fast"), default="all", help="fast: a subset that runs in < 60 s")
     p.add_argument("--plants", nargs="*", help="scenario files or folders (default examples/zoo/)")
     p.add_argument("--rescaled", action="store_true", help="also run every plant in units x' = T x")
+    p.add_argument("--nonlinear", action="store_true",
+                   help="also the nonlinear cart-pole of zoo_nonlinear.py (step-wise API, and the FMU if fmpy is installed)")
     p.add_argument("--json", metavar="FILE", help="write the raw numbers")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     args = p.parse_args(argv)
@@ -539,6 +712,9 @@ def main(argv=None):
     except ValueError as exc:
         p.error(str(exc).splitlines()[0])
     print(markdown(res["rows"], res["checks"]))
+    if args.nonlinear:
+        res["nonlinear"] = nonlinear(res["methods"], args.seeds)
+        print("\n" + res["nonlinear"]["markdown"])
     print(f"\n{len(res['rows'])} rows, seeds 0-{args.seeds - 1}, {res['seconds']:.1f} s")
     if args.json:
         pathlib.Path(args.json).write_text(json.dumps(_jsonable(res), indent=1) + "\n", encoding="utf-8")
