@@ -25,9 +25,11 @@ in the new units. ``--json FILE`` writes the raw numbers.
 """
 
 import argparse
+import copy
 import json
 import math
 import pathlib
+import re
 import sys
 import time
 
@@ -124,12 +126,93 @@ def scaling(nx):
     return np.logspace(3, -3, nx) if nx > 1 else np.array([1e3])
 
 
-def rescale_scenario(scenario, T):
-    """The same scenario in the state units x' = T x, T diagonal.
+def _model_matrices(model):
+    """A, B, C of a custom model table, with the scenario rules for flat lists.
+
+    Parameters
+    ----------
+    model : dict
+        The ``[model]`` table (raw TOML or the core's normal form).
+
+    Returns
+    -------
+    A, B, C : numpy.ndarray
+        ``nx x nx``, ``nx x nu`` (a flat B is one column, one row when nx = 1) and
+        ``nz x nx`` (a flat C is one row).
+    """
+    A = np.atleast_2d(np.asarray(model["A"], dtype=float))
+    B = np.asarray(model["B"], dtype=float)
+    if B.ndim < 2:
+        B = B.reshape(1, -1) if A.shape[0] == 1 else B.reshape(-1, 1)
+    C = np.asarray(model["C"], dtype=float)
+    C = C.reshape(1, -1) if C.ndim < 2 else C
+    return A, B, C
+
+
+def rescale_config(config, T):
+    """A scenario table in the state units x' = T x, T diagonal.
 
     A' = T A T^-1, B' = T B, C' = C T^-1, Q' = T Q T, P0' = T P0 T, x0' = T x0 (and the
     initial estimate and reference), Qc' = T^-1 Qc T^-1 (the same LQR cost); R, Rc and
     the network keys unchanged (an explicit ``network.state_scale`` is multiplied by T).
+    Works on a raw TOML table too, so that a plant the core refuses can be tried in other
+    units.
+
+    Parameters
+    ----------
+    config : dict
+        A ``model.kind = "custom"`` scenario table (``Scenario.config`` or raw TOML).
+    T : array_like, shape (nx,)
+        Positive diagonal of T.
+
+    Returns
+    -------
+    dict
+        A new table (the input is not modified), named ``"<name> (rescaled)"``.
+
+    Raises
+    ------
+    ValueError
+        For a model that is not custom, explicit decoders (no rule for them here), or a T
+        of the wrong shape or sign.
+    """
+    model = config.get("model", {})
+    if model.get("kind") != "custom":
+        raise ValueError(f"rescale: model.kind must be 'custom', got {model.get('kind')!r}")
+    net = config.get("network", {})
+    if net.get("D") is not None or net.get("Dbar") is not None:
+        raise ValueError("rescale: explicit network.D / network.Dbar are not transformed; remove them")
+    A, B, C = _model_matrices(model)
+    nx = A.shape[0]
+    t = np.asarray(T, dtype=float).reshape(-1)
+    if t.shape != (nx,) or not np.all(np.isfinite(t)) or not np.all(t > 0):
+        raise ValueError(f"rescale: T must be {nx} positive finite numbers, got {T!r}")
+    Tm, Ti = np.diag(t), np.diag(1.0 / t)
+    cfg = copy.deepcopy(config)
+    sim, noise, ctrl = cfg["simulation"], cfg["noise"], cfg["controller"]
+    cfg["model"].update(A=(Tm @ A @ Ti).tolist(), B=(Tm @ B).tolist(), C=(C @ Ti).tolist())
+    sim["x0"] = (t * np.asarray(sim["x0"], dtype=float)).tolist()
+    sim["P0"] = (Tm @ _matrix(sim["P0"], nx) @ Tm).tolist()
+    if sim.get("xhat0") is not None:
+        sim["xhat0"] = (t * np.asarray(sim["xhat0"], dtype=float)).tolist()
+    noise["Q"] = (Tm @ _matrix(noise["Q"], nx) @ Tm).tolist()
+    ctrl["Qc"] = (Ti @ _matrix(ctrl["Qc"], nx) @ Ti).tolist()
+    ref = cfg.get("reference", {})
+    if ref.get("x") is not None:
+        ref["x"] = (t * np.asarray(ref["x"], dtype=float)).tolist()
+    if ref.get("values") is not None:
+        ref["values"] = (np.asarray(ref["values"], dtype=float) * t).tolist()
+    scale = net.get("state_scale")
+    if scale is not None and not isinstance(scale, str):
+        cfg["network"]["state_scale"] = (t * np.asarray(scale, dtype=float)).tolist()
+    cfg["name"] = f"{config.get('name', 'custom')} (rescaled)"
+    return cfg
+
+
+def rescale_scenario(scenario, T):
+    """The same scenario in the state units x' = T x, T diagonal (:func:`rescale_config`).
+
+    A stand-in for ``snnctrl.change_state_units(scenario, T)`` (being added to the package).
 
     Parameters
     ----------
@@ -141,56 +224,14 @@ def rescale_scenario(scenario, T):
     Returns
     -------
     snnctrl.Scenario
+        Named ``"<name> (rescaled)"``.
 
     Raises
     ------
     ValueError
-        For a scenario that is not custom or a T of the wrong shape or sign.
+        As :func:`rescale_config`; ``ScenarioError`` if the core refuses the result.
     """
-    cfg = scenario.config
-    if cfg["model"]["kind"] != "custom":
-        raise ValueError(f"rescale_scenario: model.kind must be 'custom', got {cfg['model']['kind']!r}")
-    nx = scenario.nx
-    t = np.asarray(T, dtype=float).reshape(-1)
-    if t.shape != (nx,) or not np.all(t > 0) or not np.all(np.isfinite(t)):
-        raise ValueError(f"rescale_scenario: T must be {nx} positive finite numbers, got {T!r}")
-    Tm, Ti = np.diag(t), np.diag(1.0 / t)
-    A, B, C = scenario.A, scenario.B, scenario.C
-    sim, noise, ctrl = cfg["simulation"], cfg["noise"], cfg["controller"]
-    new = {"model": {"A": Tm @ A @ Ti, "B": Tm @ B, "C": C @ Ti},
-           "simulation": {"x0": t * np.asarray(sim["x0"], dtype=float),
-                          "P0": Tm @ _matrix(sim["P0"], nx) @ Tm},
-           "noise": {"Q": Tm @ _matrix(noise["Q"], nx) @ Tm},
-           "controller": {"Qc": Ti @ _matrix(ctrl["Qc"], nx) @ Ti}}
-    if sim.get("xhat0") is not None:
-        new["simulation"]["xhat0"] = t * np.asarray(sim["xhat0"], dtype=float)
-    ref = cfg.get("reference", {})
-    if ref.get("x") is not None:
-        new["reference"] = {"x": t * np.asarray(ref["x"], dtype=float)}
-    if ref.get("values") is not None:
-        new.setdefault("reference", {})["values"] = np.asarray(ref["values"], dtype=float) * t
-    scale = cfg.get("network", {}).get("state_scale")
-    if scale is not None and not isinstance(scale, str):
-        new["network"] = {"state_scale": t * np.asarray(scale, dtype=float)}
-    overrides = {f"{sec}.{key}": np.asarray(v).tolist() for sec, kv in new.items() for key, v in kv.items()}
-    return _renamed(scenario.with_overrides(overrides), f"{scenario.name} (rescaled)")
-
-
-def _renamed(scenario, name):
-    """A copy of a scenario under another name.
-
-    Parameters
-    ----------
-    scenario : snnctrl.Scenario
-    name : str
-
-    Returns
-    -------
-    snnctrl.Scenario
-    """
-    cfg = dict(scenario.config)
-    cfg["name"] = name
-    return snnctrl.Scenario(cfg, source=scenario.source)
+    return snnctrl.Scenario(rescale_config(scenario.config, T), source=f"{scenario.source} (rescaled)")
 
 
 def _file_name(path):
@@ -205,14 +246,7 @@ def _file_name(path):
     str
         Its top-level ``name``, or the file's stem if it has none or is not TOML.
     """
-    try:
-        import tomllib
-    except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
-        import tomli as tomllib
-    try:
-        name = tomllib.loads(pathlib.Path(path).read_text(encoding="utf-8")).get("name")
-    except Exception:  # noqa: BLE001 - any unreadable file: fall back to the stem
-        name = None
+    name = (_read_toml(path) or {}).get("name")
     return name if isinstance(name, str) and name else pathlib.Path(path).stem
 
 
@@ -445,6 +479,27 @@ def rescale_check(scenario, base, seeds, T):
             "failures": [r["failure"] for r in runs.values() if r["failure"] is not None], "runs": runs}
 
 
+def _read_toml(path):
+    """The raw table of a scenario file, or None if it is not readable TOML.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+
+    Returns
+    -------
+    dict or None
+    """
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
+        import tomli as tomllib
+    try:
+        return tomllib.loads(pathlib.Path(path).read_text(encoding="utf-8"))
+    except Exception:  # noqa: BLE001 - unreadable: the caller reports the core's message
+        return None
+
+
 def plant_rows(path, methods, seeds, rescaled=False):
     """Every row of one plant file (and of its rescaled form).
 
@@ -456,7 +511,8 @@ def plant_rows(path, methods, seeds, rescaled=False):
         Methods compared with lqg.
     seeds : list of int
     rescaled : bool, optional
-        Also run it in the units x' = T x (:func:`scaling`, :func:`rescale_scenario`).
+        Also run it in the units x' = T x (:func:`scaling`, :func:`rescale_config`); a
+        plant refused in its own units is still tried in the rescaled ones.
 
     Returns
     -------
@@ -464,35 +520,48 @@ def plant_rows(path, methods, seeds, rescaled=False):
         Table rows (:func:`scenario_rows`); a refused scenario gives one row per method
         with every seed failed.
     check : dict or None
-        :func:`rescale_check`'s result with ``plant`` added (None without ``rescaled``).
+        :func:`rescale_check`'s result with ``plant`` and ``original_refused`` added
+        (None without ``rescaled``).
     """
+    all_methods = ["lqg"] + [m for m in methods if m != "lqg"]
+    sc, refusal = None, None
     try:
         sc = snnctrl.load_scenario(str(path))
+        name = sc.name
     except Exception as exc:  # noqa: BLE001 - a refused plant is a row
-        name = _file_name(path)
-        return [_refused_row(name, path, m, seeds, exc) for m in ["lqg"] + [m for m in methods if m != "lqg"]], (
-            {"plant": name, "T": None, "max_rel_change": None, "max_traj_change": None, "unchanged": False,
-             "failures": [_failure(None, exc)], "original_refused": True} if rescaled else None)
-    rows, base = scenario_rows(sc, methods, seeds, path)
+        name, refusal = _file_name(path), exc
+    if sc is not None:
+        rows, base = scenario_rows(sc, methods, seeds, path)
+    else:
+        rows, base = [_refused_row(name, path, m, seeds, refusal) for m in all_methods], None
     if not rescaled:
         return rows, None
-    T = scaling(sc.nx)
-    label = f"{sc.name} (rescaled)"
+    label = f"{name} (rescaled)"
+    raw = sc.config if sc is not None else _read_toml(path)
+    T = None
     try:
-        sc2 = rescale_scenario(sc, T)
-    except Exception as exc:  # noqa: BLE001
-        rows += [_refused_row(label, path, m, seeds, exc, _dims(sc))
-                 for m in ["lqg"] + [m for m in methods if m != "lqg"]]
-        return rows, {"plant": sc.name, "T": T.tolist(), "max_rel_change": None, "max_traj_change": None,
-                      "unchanged": False,
-                      "failures": [_failure(None, exc)], "original_refused": False}
-    check = rescale_check(sc2, base, seeds, T)
-    check.update(plant=sc.name, original_refused=False)
+        if raw is None:
+            raise refusal
+        T = scaling(_model_matrices(raw["model"])[0].shape[0])
+        sc2 = snnctrl.Scenario(rescale_config(raw, T), source=f"{path} (rescaled)")
+    except Exception as exc:  # noqa: BLE001 - the rescaled plant refused: rows too
+        rows += [_refused_row(label, path, m, seeds, exc, _dims(sc) if sc is not None else (None,) * 3)
+                 for m in all_methods]
+        return rows, {"plant": name, "T": None if T is None else T.tolist(), "max_rel_change": None,
+                      "max_traj_change": None, "unchanged": False, "failures": [_failure(None, exc)],
+                      "original_refused": sc is None}
+    if base is not None:
+        check = rescale_check(sc2, base, seeds, T)
+        lqg2 = check["runs"]
+    else:
+        lqg2 = {s: run_seed(sc2, "lqg", s) for s in seeds}
+        check = {"T": T.tolist(), "max_rel_change": None, "max_traj_change": None, "unchanged": False,
+                 "failures": [r["failure"] for r in lqg2.values() if r["failure"] is not None]}
+    check.update(plant=name, original_refused=sc is None)
     dims = _dims(sc2)
-    rows.append(_summarise(label, path, dims, "lqg", check["runs"], check["runs"]))
-    for m in methods:
-        if m != "lqg":
-            rows.append(_summarise(label, path, dims, m, {s: run_seed(sc2, m, s) for s in seeds}, check["runs"]))
+    rows.append(_summarise(label, path, dims, "lqg", lqg2, lqg2))
+    for m in all_methods[1:]:
+        rows.append(_summarise(label, path, dims, m, {s: run_seed(sc2, m, s) for s in seeds}, lqg2))
     return rows, check
 
 
@@ -517,8 +586,9 @@ def _failure_text(failures):
         fs = [f for f in failures if f["kind"] == kind]
         seeds = ", ".join(str(f["seed"]) for f in fs if f["seed"] is not None)
         msg = fs[0]["message"].splitlines()[0] if fs[0]["message"] else ""
-        if len(msg) > 110:
-            msg = msg[:107] + "..."
+        msg = re.sub(r"\S+\.toml(?: \((?:rescaled|overridden)\))*: ", "", msg)  # the file is in the row
+        if len(msg) > 130:
+            msg = msg[:127] + "..."
         where = f" (first at step {fs[0]['step']})" if fs[0]["step"] is not None else ""
         parts.append(f"{kind}: seeds {seeds}{where}: {msg}" if seeds else f"{kind}: {msg}")
     return "; ".join(parts).replace("|", "/")
@@ -577,7 +647,9 @@ def markdown(rows, checks=None):
                 "| rescaled failures |", "|---|---|---|---|---|"]
         for c in checks:
             if c.get("original_refused"):
-                out.append(f"| {c['plant']} | - (original refused) | - | - | - |")
+                after = "refused too" if c["T"] is None else "loads"
+                out.append(f"| {c['plant']} | - (refused in its own units; rescaled: {after}) | - | - "
+                           f"| {_failure_text(c['failures'])} |")
                 continue
             out.append(f"| {c['plant']} | {'yes' if c['unchanged'] else 'NO'} | {_num(c['max_rel_change'], '.2e')} "
                        f"| {_num(c.get('max_traj_change'), '.2e')} | {_failure_text(c['failures'])} |")
