@@ -173,10 +173,14 @@ def rescale_config(config, T):
     Raises
     ------
     ValueError
-        For a model that is not custom, explicit decoders (no rule for them here), or a T
-        of the wrong shape or sign.
+        For a missing key, a model that is not custom, explicit decoders (no rule for
+        them here), or a T of the wrong shape or sign.
     """
-    model = config.get("model", {})
+    for section, key in (("model", "A"), ("model", "B"), ("model", "C"), ("simulation", "x0"), ("simulation", "P0"),
+                         ("noise", "Q"), ("controller", "Qc")):
+        if not isinstance(config.get(section), dict) or key not in config[section]:
+            raise ValueError(f"rescale: {section}.{key} is missing")
+    model = config["model"]
     if model.get("kind") != "custom":
         raise ValueError(f"rescale: model.kind must be 'custom', got {model.get('kind')!r}")
     net = config.get("network", {})
