@@ -524,8 +524,8 @@ def plant_rows(path, methods, seeds, rescaled=False):
         Table rows (:func:`scenario_rows`); a refused scenario gives one row per method
         with every seed failed.
     check : dict or None
-        :func:`rescale_check`'s result with ``plant`` and ``original_refused`` added
-        (None without ``rescaled``).
+        :func:`rescale_check`'s result with ``plant``, ``original_refused`` and
+        ``rescaled_refused`` added (None without ``rescaled``).
     """
     all_methods = ["lqg"] + [m for m in methods if m != "lqg"]
     sc, refusal = None, None
@@ -553,7 +553,7 @@ def plant_rows(path, methods, seeds, rescaled=False):
                  for m in all_methods]
         return rows, {"plant": name, "T": None if T is None else T.tolist(), "max_rel_change": None,
                       "max_traj_change": None, "unchanged": False, "failures": [_failure(None, exc)],
-                      "original_refused": sc is None}
+                      "original_refused": sc is None, "rescaled_refused": True}
     if base is not None:
         check = rescale_check(sc2, base, seeds, T)
         lqg2 = check["runs"]
@@ -561,7 +561,7 @@ def plant_rows(path, methods, seeds, rescaled=False):
         lqg2 = {s: run_seed(sc2, "lqg", s) for s in seeds}
         check = {"T": T.tolist(), "max_rel_change": None, "max_traj_change": None, "unchanged": False,
                  "failures": [r["failure"] for r in lqg2.values() if r["failure"] is not None]}
-    check.update(plant=name, original_refused=sc is None)
+    check.update(plant=name, original_refused=sc is None, rescaled_refused=False)
     dims = _dims(sc2)
     rows.append(_summarise(label, path, dims, "lqg", lqg2, lqg2))
     for m in all_methods[1:]:
@@ -651,7 +651,7 @@ def markdown(rows, checks=None):
                 "| rescaled failures |", "|---|---|---|---|---|"]
         for c in checks:
             if c.get("original_refused"):
-                after = "refused too" if c["T"] is None else "loads"
+                after = "refused too" if c.get("rescaled_refused", True) else "loads"
                 out.append(f"| {c['plant']} | - (refused in its own units; rescaled: {after}) | - | - "
                            f"| {_failure_text(c['failures'])} |")
                 continue

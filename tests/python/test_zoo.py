@@ -142,7 +142,8 @@ def test_failures_become_rows_never_exceptions(tmp_path):
     rows, check = zt.plant_rows(bad, ["snn-lqg"], [0, 1], rescaled=True)
     assert [r["plant"] for r in rows] == ["zoo-bad"] * 2 + ["zoo-bad (rescaled)"] * 2 and check["original_refused"]
     assert all(r["ratio"] is None and [f["kind"] for f in r["failures"]] == ["refused"] * 2 for r in rows)
-    assert check["T"] is None and check["failures"][0]["kind"] == "refused"
+    assert check["rescaled_refused"] and check["failures"][0]["kind"] == "refused"
+    assert "rescaled: refused too" in zt.markdown(rows, [check])
     # ... a runaway network (spike cap) and a diverging loop
     sc = snnctrl.load_scenario(str(EXAMPLES / "zoo" / "dc_motor_load.toml"))
     capped = sc.with_overrides({"network.max_spikes_per_step": 1})
@@ -232,7 +233,7 @@ def test_the_pneumatic_cylinder_runs_in_mm_and_kpa():
     # refused in m and Pa today (REFUSED_TODAY); T = diag(1e3, 1, 1e-3) makes it mm, m/s, kPa
     path = EXAMPLES / "zoo" / "pneumatic_cylinder.toml"
     rows, check = zt.plant_rows(path, ["snn-lqg"], [0], rescaled=True)
-    assert check["T"] == [1e3, 1.0, 1e-3]
+    assert check["T"] == [1e3, 1.0, 1e-3] and not check["rescaled_refused"]
     lqg = [r for r in rows if r["plant"].endswith("(rescaled)") and r["method"] == "lqg"][0]
     assert lqg["seeds_ok"] == [0] and not lqg["failures"]
     _check_rows(rows, ["snn-lqg"], 1)
