@@ -569,6 +569,29 @@ def plant_rows(path, methods, seeds, rescaled=False):
     return rows, check
 
 
+def _seed_ranges(seeds):
+    """Seeds as ranges for a table cell.
+
+    Parameters
+    ----------
+    seeds : list of int
+
+    Returns
+    -------
+    str
+        e.g. ``"0-3, 7"`` for ``[0, 1, 2, 3, 7]``.
+    """
+    parts, run = [], []
+    for s in sorted(set(seeds)):
+        if run and s != run[-1] + 1:
+            parts.append(run)
+            run = []
+        run.append(s)
+    if run:
+        parts.append(run)
+    return ", ".join(f"{r[0]}-{r[-1]}" if len(r) > 2 else ", ".join(map(str, r)) for r in parts)
+
+
 def _failure_text(failures):
     """Failures grouped by kind, for a table cell.
 
@@ -588,7 +611,7 @@ def _failure_text(failures):
     parts = []
     for kind in dict.fromkeys(f["kind"] for f in failures):
         fs = [f for f in failures if f["kind"] == kind]
-        seeds = ", ".join(str(f["seed"]) for f in fs if f["seed"] is not None)
+        seeds = _seed_ranges([f["seed"] for f in fs if f["seed"] is not None])
         msg = fs[0]["message"].splitlines()[0] if fs[0]["message"] else ""
         msg = re.sub(r"\S+\.toml(?: \((?:rescaled|overridden)\))*: ", "", msg)  # the file is in the row
         if len(msg) > 130:
@@ -789,7 +812,9 @@ def main(argv=None):
         p.error(str(exc).splitlines()[0])
     print(markdown(res["rows"], res["checks"]))
     if args.nonlinear:
+        t0 = time.perf_counter()
         res["nonlinear"] = nonlinear(res["methods"], args.seeds)
+        res["seconds"] += time.perf_counter() - t0
         print("\n" + res["nonlinear"]["markdown"])
     print(f"\n{len(res['rows'])} rows, seeds 0-{args.seeds - 1}, {res['seconds']:.1f} s")
     if args.json:

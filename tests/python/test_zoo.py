@@ -153,6 +153,8 @@ def test_failures_become_rows_never_exceptions(tmp_path):
     rows, _ = zt.scenario_rows(bounded, ["snn-lqg"], [0, 1])
     assert [[f["kind"] for f in r["failures"]] for r in rows] == [["divergence"] * 2] * 2
     assert all(r["ratio"] is None and "divergence_limit" in r["failures"][0]["message"] for r in rows)
+    assert zt._seed_ranges([7, 0, 1, 2, 3, 5, 6]) == "0-3, 5-7" and zt._seed_ranges([4, 9, 8]) == "4, 8, 9"
+    assert "seeds 0, 1 (first at step 0)" in zt._failure_text(rows[0]["failures"])
     assert "|" not in zt._failure_text(rows[0]["failures"] + [{"seed": 1, "kind": "error", "step": None,
                                                                "message": "a | b"}])
 
