@@ -592,6 +592,71 @@ def _seed_ranges(seeds):
     return ", ".join(f"{r[0]}-{r[-1]}" if len(r) > 2 else ", ".join(map(str, r)) for r in parts)
 
 
+def riccati_checks(scenario):
+    """Whether the core solves the two algebraic Riccati equations of a scenario.
+
+    The filter's steady state (the Kalman-Bucy CARE of (A^T, C^T) with the sampled noise's
+    density R dt) is what ``network.state_scale = "auto"`` starts from; when the core
+    refuses it, the automatic coordinates fall back to sqrt(P0) without a message. The
+    LQR CARE refused stops every method.
+
+    Parameters
+    ----------
+    scenario : snnctrl.Scenario
+
+    Returns
+    -------
+    dict
+        ``filter`` and ``lqr``: None when solved, else the core's one-line message.
+    """
+    cfg, n = scenario.config, scenario.nx
+    A = cfg["faults"]["model_scale"] * scenario.A
+    R = _matrix(cfg["noise"]["R"], scenario.C.shape[0])
+    if cfg["estimator"]["measurement_density"] == "R*dt":
+        R = R * scenario.dt
+    out = {}
+    for key, args in (("filter", (A.T, scenario.C.T, _matrix(cfg["noise"]["Q"], n), R)),
+                      ("lqr", (A, scenario.B, _matrix(cfg["controller"]["Qc"], n),
+                               _matrix(cfg["controller"]["Rc"], scenario.B.shape[1])))):
+        try:
+            snnctrl.lqr(*args)
+            out[key] = None
+        except ValueError as exc:
+            out[key] = str(exc).splitlines()[0]
+    return out
+
+
+def design_row(path, rescaled=False):
+    """:func:`riccati_checks` of a plant file in its own units (and rescaled).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+    rescaled : bool, optional
+        Also in the units x' = T x of :func:`scaling`.
+
+    Returns
+    -------
+    dict
+        ``plant``, ``own`` and ``rescaled`` (each :func:`riccati_checks`' dict, or
+        ``{"refused": message}`` when the scenario itself is refused; ``rescaled`` None
+        without ``rescaled``).
+    """
+    raw = _read_toml(path)
+    name = _file_name(path)
+    row = {"plant": name, "own": None, "rescaled": None}
+    for key, make in (("own", lambda: snnctrl.load_scenario(str(path))),
+                      ("rescaled", lambda: snnctrl.Scenario(rescale_config(
+                          raw, scaling(_model_matrices(raw["model"])[0].shape[0]))))):
+        if key == "rescaled" and not rescaled:
+            continue
+        try:
+            row[key] = riccati_checks(make())
+        except Exception as exc:  # noqa: BLE001 - refused: say so
+            row[key] = {"refused": re.sub(r"\S+\.toml(?: \(\w+\))*: ", "", str(exc).splitlines()[0])}
+    return row
+
+
 def _failure_text(failures):
     """Failures grouped by kind, for a table cell.
 
@@ -638,8 +703,45 @@ def _num(v, fmt):
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, fmt)
 
 
-def markdown(rows, checks=None):
-    """The rows (and the rescaling checks) as Markdown tables.
+def _short(message):
+    """A refusal message cut for a table cell.
+
+    Parameters
+    ----------
+    message : str
+
+    Returns
+    -------
+    str
+        ``"Hamiltonian on the imaginary axis"`` for that refusal, else the message cut to
+        90 characters, without ``|``.
+    """
+    if "Hamiltonian has eigenvalues on the imaginary axis" in message:
+        return "Hamiltonian on the imaginary axis"
+    return (message if len(message) <= 90 else message[:87] + "...").replace("|", "/")
+
+
+def _design_cell(d):
+    """A :func:`riccati_checks` result as two table cells (filter, LQR).
+
+    Parameters
+    ----------
+    d : dict or None
+
+    Returns
+    -------
+    str
+        ``"ok | REFUSED: ..."``-style cells (``- | -`` for None).
+    """
+    if d is None:
+        return "- | -"
+    if "refused" in d:
+        return f"scenario refused: {_short(d['refused'])} | -"
+    return " | ".join("ok" if d[k] is None else f"REFUSED: {_short(d[k])}" for k in ("filter", "lqr"))
+
+
+def markdown(rows, checks=None, design=None):
+    """The rows (and the rescaling and Riccati checks) as Markdown tables.
 
     Parameters
     ----------
@@ -647,6 +749,8 @@ def markdown(rows, checks=None):
         From :func:`plant_rows`.
     checks : list of dict, optional
         From :func:`plant_rows` with ``rescaled``.
+    design : list of dict, optional
+        From :func:`design_row`.
 
     Returns
     -------
@@ -680,6 +784,14 @@ def markdown(rows, checks=None):
                 continue
             out.append(f"| {c['plant']} | {'yes' if c['unchanged'] else 'NO'} | {_num(c['max_rel_change'], '.2e')} "
                        f"| {_num(c.get('max_traj_change'), '.2e')} | {_failure_text(c['failures'])} |")
+    if design:
+        resc = any(d["rescaled"] is not None for d in design)
+        out += ["", "Riccati equations the core solves today (snnctrl.lqr; filter: the steady-state Kalman-Bucy CARE "
+                "behind state_scale = \"auto\", which falls back to sqrt(P0) when it is refused).", "",
+                "| plant | filter CARE | LQR CARE |" + (" filter CARE, rescaled | LQR CARE, rescaled |" if resc else ""),
+                "|---|---|---|" + ("---|---|" if resc else "")]
+        for d in design:
+            out.append(f"| {d['plant']} | {_design_cell(d['own'])} |" + (f" {_design_cell(d['rescaled'])} |" if resc else ""))
     return "\n".join(out)
 
 
@@ -728,8 +840,8 @@ def table(plants=None, methods=("snn-lqg",), seeds=5, subset="all", rescaled=Fal
     Returns
     -------
     dict
-        ``rows``, ``checks`` (empty without ``rescaled``), ``methods``, ``seeds``,
-        ``seconds`` (wall time).
+        ``rows``, ``checks`` (empty without ``rescaled``), ``design`` (one
+        :func:`design_row` per plant), ``methods``, ``seeds``, ``seconds`` (wall time).
 
     Raises
     ------
@@ -742,7 +854,7 @@ def table(plants=None, methods=("snn-lqg",), seeds=5, subset="all", rescaled=Fal
     if not isinstance(seeds, int) or seeds < 1:
         raise ValueError(f"seeds: must be a positive integer, got {seeds!r}")
     t0 = time.perf_counter()
-    rows, checks = [], []
+    rows, checks, design = [], [], []
     for path in plant_files(plants, subset):
         if progress:
             progress(path)
@@ -750,7 +862,8 @@ def table(plants=None, methods=("snn-lqg",), seeds=5, subset="all", rescaled=Fal
         rows += r
         if c is not None:
             checks.append(c)
-    return {"rows": rows, "checks": checks, "methods": methods, "seeds": seeds,
+        design.append(design_row(path, rescaled))
+    return {"rows": rows, "checks": checks, "design": design, "methods": methods, "seeds": seeds,
             "seconds": time.perf_counter() - t0}
 
 
@@ -810,7 +923,7 @@ def main(argv=None):
                     None if args.quiet else lambda f: print(f"running {f.name}", file=sys.stderr, flush=True))
     except ValueError as exc:
         p.error(str(exc).splitlines()[0])
-    print(markdown(res["rows"], res["checks"]))
+    print(markdown(res["rows"], res["checks"], res["design"]))
     if args.nonlinear:
         t0 = time.perf_counter()
         res["nonlinear"] = nonlinear(res["methods"], args.seeds)

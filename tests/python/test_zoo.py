@@ -239,3 +239,15 @@ def test_the_pneumatic_cylinder_runs_in_mm_and_kpa():
     lqg = [r for r in rows if r["plant"].endswith("(rescaled)") and r["method"] == "lqg"][0]
     assert lqg["seeds_ok"] == [0] and not lqg["failures"]
     _check_rows(rows, ["snn-lqg"], 1)
+
+
+def test_riccati_checks_name_the_refused_equation():
+    sc = snnctrl.load_scenario(str(EXAMPLES / "zoo" / "dc_motor_load.toml"))
+    assert zt.riccati_checks(sc) == {"filter": None, "lqr": None}
+    # no process noise on the marginal (integrator) mode: no stabilising filter solution exists
+    noiseless = zt.riccati_checks(sc.with_overrides({"noise.Q": 0.0}))
+    assert noiseless["lqr"] is None and "no stabilising solution" in noiseless["filter"]
+    row = zt.design_row(EXAMPLES / "zoo" / "dc_motor_load.toml", rescaled=True)
+    assert row["own"] == row["rescaled"] == {"filter": None, "lqr": None}
+    text = zt.markdown([], design=[row])
+    assert "| zoo-dc-motor-load | ok | ok | ok | ok |" in text
