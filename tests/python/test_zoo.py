@@ -131,8 +131,11 @@ def test_the_table_script_on_the_fast_subset(tmp_path, capsys):
     assert [r["method"] for r in rows] == ["lqg", "snn-lqg"] * len(zt.FAST)
     _check_rows(rows, ["snn-lqg"], 2)
     assert all(r["seeds_ok"] == [0, 1] for r in rows if r["method"] == "lqg")
-    table = [ln for ln in text.splitlines() if ln.startswith("| zoo-")]
+    main_table, *_, design = text.split("\n\n")[:-1]  # the rows, then the Riccati table, then the summary
+    table = [ln for ln in main_table.splitlines() if ln.startswith("| zoo-")]
     assert len(table) == len(rows) and all(ln.count("|") == 12 for ln in table)
+    assert [ln for ln in design.splitlines() if ln.startswith("| zoo-")][0].count("|") == 4
+    assert len(res["design"]) == len(zt.FAST)
 
 
 def test_failures_become_rows_never_exceptions(tmp_path):
