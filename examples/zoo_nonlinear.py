@@ -429,7 +429,8 @@ def markdown(result):
     str
     """
     out = [f"Nonlinear cart-pole from theta0 = {result['theta0']} rad, seeds 0-{result['seeds'] - 1}", "",
-           "| path | method | averaged abs x (x, v, theta, omega) | ratio vs lqg | J | J ratio | spikes/step | failures |",
+           "| path | method | averaged abs x (x, v, theta, omega) | ratio vs lqg | J | J ratio | spikes/step "
+           "| failures |",
            "|---|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
         avg = "-" if r["avg_abs"] is None else ", ".join(f"{v:.3g}" for v in r["avg_abs"])

@@ -26,6 +26,7 @@ in the new units. ``--json FILE`` writes the raw numbers.
 
 import argparse
 import copy
+import importlib.util
 import json
 import math
 import pathlib
@@ -788,10 +789,12 @@ def markdown(rows, checks=None, design=None):
         resc = any(d["rescaled"] is not None for d in design)
         out += ["", "Riccati equations the core solves today (snnctrl.lqr; filter: the steady-state Kalman-Bucy CARE "
                 "behind state_scale = \"auto\", which falls back to sqrt(P0) when it is refused).", "",
-                "| plant | filter CARE | LQR CARE |" + (" filter CARE, rescaled | LQR CARE, rescaled |" if resc else ""),
+                "| plant | filter CARE | LQR CARE |"
+                + (" filter CARE, rescaled | LQR CARE, rescaled |" if resc else ""),
                 "|---|---|---|" + ("---|---|" if resc else "")]
         for d in design:
-            out.append(f"| {d['plant']} | {_design_cell(d['own'])} |" + (f" {_design_cell(d['rescaled'])} |" if resc else ""))
+            extra = f" {_design_cell(d['rescaled'])} |" if resc else ""
+            out.append(f"| {d['plant']} | {_design_cell(d['own'])} |{extra}")
     return "\n".join(out)
 
 
@@ -886,11 +889,7 @@ def nonlinear(methods, seeds):
         import zoo_nonlinear
     finally:
         sys.path.pop(0)
-    try:
-        import fmpy  # noqa: F401 - only whether it is there
-        fmu = True
-    except ModuleNotFoundError:
-        fmu = False
+    fmu = importlib.util.find_spec("fmpy") is not None
     res = zoo_nonlinear.compare(methods, seeds, fmu=fmu)
     res["fmu"] = fmu
     res["markdown"] = zoo_nonlinear.markdown(res) + ("" if fmu else "\n\n(FMU path skipped: fmpy not installed)")
@@ -912,7 +911,7 @@ def main(argv=None):
     p.add_argument("--plants", nargs="*", help="scenario files or folders (default examples/zoo/)")
     p.add_argument("--rescaled", action="store_true", help="also run every plant in units x' = T x")
     p.add_argument("--nonlinear", action="store_true",
-                   help="also the nonlinear cart-pole of zoo_nonlinear.py (step-wise API, and the FMU if fmpy is installed)")
+                   help="also the nonlinear cart-pole of zoo_nonlinear.py (step-wise API; the FMU too with fmpy)")
     p.add_argument("--json", metavar="FILE", help="write the raw numbers")
     p.add_argument("--quiet", action="store_true", help="no progress on stderr")
     args = p.parse_args(argv)

@@ -83,7 +83,8 @@ def test_the_zoo_covers_the_required_kinds():
     # lightly damped modes at ~2 and ~9 rad/s, damping 0.005
     e = eig["flexible_spacecraft"]
     osc = e[np.abs(e.imag) > 0.1]
-    assert np.allclose(sorted(set(np.round(np.abs(osc), 6))), [2.0, 9.0]) and np.allclose(-osc.real / np.abs(osc), 0.005)
+    assert np.allclose(sorted(set(np.round(np.abs(osc), 6))), [2.0, 9.0])
+    assert np.allclose(-osc.real / np.abs(osc), 0.005)
     # large initial error: x0 over 1000 sensor noise levels
     far = loaded["rendezvous_far"]
     assert np.max(np.abs(far.C @ np.asarray(far.config["simulation"]["x0"]))) / math.sqrt(0.25) >= 1e3
