@@ -33,6 +33,14 @@ REFUSED_TODAY = {
 }
 
 
+#: Zoo files whose steady-state filter Riccati equation (the Kalman-Bucy CARE with the
+#: sampled noise's density R dt) the core refuses today in their own SI units: precise
+#: sensors make C^T (R dt)^-1 C large, and the test |Re lambda| < 1e-9 max|H| then
+#: catches well-separated eigenvalues. lqg still runs (its sampled filter does not need
+#: it), but state_scale = "auto" silently falls back to sqrt(P0) (docs/notes/zoo-baseline.md).
+FILTER_CARE_REFUSED_TODAY = ("flexible_spacecraft", "hidden_unstable", "maglev_ball", "mass_chain12")
+
+
 def _module(name):
     """Import examples/<name>.py as a module."""
     spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
@@ -255,3 +263,12 @@ def test_riccati_checks_name_the_refused_equation():
     assert row["own"] == row["rescaled"] == {"filter": None, "lqr": None}
     text = zt.markdown([], design=[row])
     assert "| zoo-dc-motor-load | ok | ok | ok | ok |" in text
+
+
+@pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.xfail(
+    reason="the core's imaginary-axis test refuses this filter CARE in SI units today", strict=True))
+    if p.stem in FILTER_CARE_REFUSED_TODAY else p for p in ZOO_FILES if p.stem not in REFUSED_TODAY],
+    ids=lambda p: p.stem)
+def test_the_filter_riccati_equation_behind_auto_coordinates_is_solved(path):
+    sc = snnctrl.load_scenario(str(path))
+    assert zt.riccati_checks(sc) == {"filter": None, "lqr": None}
