@@ -13,15 +13,18 @@ every method):
 * spike share: spikes / (N x steps); spikes per step: spikes / steps; worst step: the
   largest number of neurons that spiked in one step (all means over the finished seeds);
 * failures: seeds that did not finish, with the reason (``refused``: the scenario was
-  rejected when read; ``divergence``: the state left the divergence bound; ``spike
-  cap``: the network ran away; ``error``: any other exception): reported as rows,
-  never raised;
+  rejected when read, or its design when run, e.g. a Riccati equation the core does
+  not solve; ``divergence``: the state left the divergence bound; ``spike cap``: the
+  network ran away; ``error``: any other exception): reported as rows, never raised;
 * ms/step: the core's wall time of the run / steps (mean over seeds).
 
 ``--rescaled`` re-runs each plant in rescaled units x' = T x (T diagonal, entries
 spanning 1e-3 .. 1e3, :func:`rescale_scenario`) and reports whether lqg's behaviour is
 unchanged (its averaged |x'| equal to T times the original's) and every method's ratio
-in the new units. ``--json FILE`` writes the raw numbers.
+in the new units. A last table says which of the two Riccati equations (the filter's,
+behind ``state_scale = "auto"``, and the LQR's) the core refuses per plant
+(:func:`riccati_checks`). ``--nonlinear`` adds the nonlinear cart-pole of
+examples/zoo_nonlinear.py. ``--json FILE`` writes the raw numbers.
 """
 
 import argparse
@@ -41,8 +44,8 @@ import snnctrl
 HERE = pathlib.Path(__file__).resolve().parent
 ZOO = HERE / "zoo"
 
-#: Plant files (stems in examples/zoo/) of ``--subset fast``: short runs covering MIMO,
-#: stiff, lightly damped, non-minimum phase and a hidden unstable mode.
+#: Plant files (stems in examples/zoo/) of ``--subset fast``: cheap runs covering
+#: well-behaved, MIMO non-minimum-phase, stiff and hidden-unstable plants.
 FAST = ("dc_motor_load", "aircraft_pitch", "thermal_two_zone", "quadruple_tank_nmp", "stiff_valve_tank",
         "hidden_unstable")
 
