@@ -315,6 +315,22 @@ def closed_loop(scenario, controller, seed, x0=None):
             "spikes": spikes}
 
 
+def _failed(message):
+    """The record of a run that could not start.
+
+    Parameters
+    ----------
+    message : str
+        Why.
+
+    Returns
+    -------
+    dict
+        As :func:`closed_loop` returns, with no step and ``diverged`` = message.
+    """
+    return {"t": np.zeros(0), "x": np.zeros((0, 4)), "u": np.zeros((0, 1)), "diverged": message, "spikes": 0}
+
+
 def cost(scenario, rec):
     """Averaged |x_i| over t >= t_avg and the quadratic cost of one run.
 
@@ -378,14 +394,24 @@ def compare(methods=("snn-lqg",), seeds=5, theta0=0.6, fmu=True, t_final=8.0):
     recs = {}
     try:
         for m in methods:
-            fmu_path = None
+            fmu_path, export_error = None, None
             if fmu:
                 from snnctrl.fmu_export import export_fmu
 
-                fmu_path = export_fmu(sc, folder / f"{m.replace('+', '_')}.fmu", method=m)
+                try:
+                    fmu_path = export_fmu(sc, folder / f"{m.replace('+', '_')}.fmu", method=m)
+                except Exception as exc:  # noqa: BLE001 - reported per seed, never raised
+                    export_error = f"FMU export: {type(exc).__name__}: {exc}"
             for path in paths:
                 for s in range(seeds):
-                    ctrl = _StepwiseController(sc, m, s) if path == "stepwise" else _FmuController(fmu_path, s)
+                    if path == "fmu" and export_error:
+                        recs[(path, m, s)] = _failed(export_error)
+                        continue
+                    try:
+                        ctrl = _StepwiseController(sc, m, s) if path == "stepwise" else _FmuController(fmu_path, s)
+                    except Exception as exc:  # noqa: BLE001 - a refused controller is a failure row
+                        recs[(path, m, s)] = _failed(f"controller refused: {type(exc).__name__}: {exc}")
+                        continue
                     recs[(path, m, s)] = closed_loop(sc, ctrl, s)
     finally:
         if folder is not None:

@@ -272,3 +272,16 @@ def test_riccati_checks_name_the_refused_equation():
 def test_the_filter_riccati_equation_behind_auto_coordinates_is_solved(path):
     sc = snnctrl.load_scenario(str(path))
     assert zt.riccati_checks(sc) == {"filter": None, "lqr": None}
+
+
+def test_the_nonlinear_loop_reports_a_refused_controller(monkeypatch):
+    nl = _module("zoo_nonlinear")
+
+    def refuse(*args, **kwargs):
+        raise ValueError("Q: the Hamiltonian has eigenvalues on the imaginary axis")
+
+    monkeypatch.setattr(nl.snnctrl, "Controller", refuse)
+    res = nl.compare(["snn-lqg"], seeds=2, fmu=False, t_final=1.0)
+    assert all(r["ratio"] is None and len(r["failures"]) == 2 for r in res["rows"])
+    assert "controller refused: ValueError: Q: the Hamiltonian" in res["rows"][1]["failures"][0][1]
+    assert "seed 0: controller refused" in nl.markdown(res)
