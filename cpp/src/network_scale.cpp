@@ -59,7 +59,11 @@ Mat steady_prior_covariance(const Mat& A, const Mat& C, const Mat& Q, const Mat&
     const double change = (Hn - H).cwiseAbs().maxCoeff();
     H = 0.5 * (Hn + Hn.transpose());
     if (!H.allFinite()) break;
-    if (change <= 1e-15 * std::max(H.cwiseAbs().maxCoeff(), std::numeric_limits<double>::min())) return H;
+    // Converged, and to the stabilising solution: A_k, the filter's closed loop to the
+    // power 2^k, has decayed (a marginal mode without process noise keeps it from decaying).
+    if (change <= 1e-15 * std::max(H.cwiseAbs().maxCoeff(), std::numeric_limits<double>::min()) &&
+        Ak.cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, A.cwiseAbs().maxCoeff()))
+      return H;
   }
   throw InvalidArgument(name, "the Kalman filter has no steady state (its Riccati iteration does not converge): "
                               "is every unstable or marginal mode seen by C, and Q, R finite?");
@@ -94,7 +98,10 @@ LqgLoop lqg_loop(const Scenario& s) {
   const double filter_radius = spectral_radius(s.estimator.kalman_update == KalmanUpdate::Sampled
                                                    ? Mat((I - l.Phi_z * C) * l.Ad)
                                                    : l.Phi_x);
-  if (!(filter_radius < 1.0))
+  // Unstable, or so slow that it is the rounding of a marginal mode without process noise
+  // (a Jordan block's computed eigenvalue is 1 - O(sqrt(eps))): steps to halve an error.
+  const double halving = filter_radius < 1.0 ? std::log(0.5) / std::log(filter_radius) : HUGE_VAL;
+  if (!(halving <= kSlowestFilterRuns * static_cast<double>(std::max(s.steps, 1L))))
     throw InvalidArgument("network.state_scale", "\"auto\" needs the Kalman filter's steady state, and it is not "
                                                  "stable (pole magnitude " + number(filter_radius) +
                                                  "): a marginal mode without process noise? Give noise.Q on it, "

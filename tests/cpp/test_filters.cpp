@@ -192,6 +192,7 @@ TEST(NetworkScale, AutoRefusesWhatItCannotSizeAndSaysWhy) {
   }
   s = fixtures::workbench();
   s.Qc *= 1e8;  // poles far beyond 1 / dt: the continuous design is unstable when sampled
+  s.dt = 0.5;
   try {
     tolerated_jump(s);
     FAIL() << "expected a refusal";

@@ -257,7 +257,10 @@ def test_riccati_checks_name_the_refused_equation():
     sc = snnctrl.load_scenario(str(EXAMPLES / "zoo" / "dc_motor_load.toml"))
     assert zt.riccati_checks(sc) == {"filter": None, "lqr": None}
     # no process noise on the marginal (integrator) mode: no stabilising filter solution exists
-    noiseless = zt.riccati_checks(sc.with_overrides({"noise.Q": 0.0}))
+    # "auto" cannot size its spikes for a filter without a steady state, and says so
+    with pytest.raises(snnctrl.ScenarioError, match="network.state_scale"):
+        sc.with_overrides({"noise.Q": 0.0})
+    noiseless = zt.riccati_checks(sc.with_overrides({"noise.Q": 0.0, "network.state_scale": None}))
     assert noiseless["lqr"] is None and "no stabilising solution" in noiseless["filter"]
     row = zt.design_row(EXAMPLES / "zoo" / "dc_motor_load.toml", rescaled=True)
     assert row["own"] == row["rescaled"] == {"filter": None, "lqr": None}
