@@ -178,9 +178,10 @@ double decoder_entry_scale(const Scenario& s) {
 }
 
 Vec auto_state_scale(const Scenario& s) {
-  // A power of two: a change of units by powers of two then moves the scale exactly, and
-  // the network's coordinates (hence its spikes) do not change at all.
-  return (tolerated_jump(s) / decoder_entry_scale(s)).unaryExpr([](double v) { return std::exp2(std::round(std::log2(v))); });
+  // The largest power of two not above the tolerated jump: never coarser than tolerated,
+  // and a change of units by powers of two moves it exactly, so the network's coordinates
+  // (hence its spikes) do not change at all.
+  return (tolerated_jump(s) / decoder_entry_scale(s)).unaryExpr([](double v) { return std::exp2(std::floor(std::log2(v))); });
 }
 
 Vec decoder_spread(const Scenario& s, const Vec& scale) {

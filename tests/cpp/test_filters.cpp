@@ -178,7 +178,7 @@ TEST(NetworkScale, AutoScaleIsCovariantWithTheStateUnits) {
   for (long i = 0; i < 2; ++i) EXPECT_NEAR(jump_u(i) / (t(i) * jump(i)), 1.0, 1e-9);
   s.network.normalize_columns = true;  // decoder entries D_scale / sqrt(n)
   EXPECT_DOUBLE_EQ(auto_state_scale(s)(0),
-                   std::exp2(std::round(std::log2(jump(0) / (s.network.D_scale / std::sqrt(2.0))))));
+                   std::exp2(std::floor(std::log2(jump(0) / (s.network.D_scale / std::sqrt(2.0))))));
 }
 
 TEST(NetworkScale, AutoRefusesWhatItCannotSizeAndSaysWhy) {

@@ -12,7 +12,7 @@ import scipy.linalg as sla
 import snnctrl
 
 PLANTS = pathlib.Path(__file__).resolve().parents[2] / "examples" / "plants"
-SHARE, ERROR_PER_JUMP = 0.01, 0.5  # docs/theory.md section 10
+SHARE, ERROR_PER_JUMP = 0.04, 0.5  # docs/theory.md section 10
 
 
 def plant(name, **overrides):
@@ -76,9 +76,8 @@ def scipy_jump(sc):
 @pytest.mark.parametrize("name", ["cartpole", "two_mass_spring", "dc_motor"])
 def test_auto_scale_equals_an_independent_scipy_computation(name):
     sc = plant(name)  # state_scale = "auto", D_scale 0.25
-    # the scale is the jump over the RMS decoder entry, rounded to a power of two
-    assert np.array_equal(sc.state_scale, 2.0 ** np.round(np.log2(scipy_jump(sc) / 0.25)))
-    assert np.all(np.abs(np.log2(sc.state_scale * 0.25 / scipy_jump(sc))) <= 0.5)
+    # the scale is the jump over the RMS decoder entry, rounded down to a power of two
+    assert np.array_equal(sc.state_scale, 2.0 ** np.floor(np.log2(scipy_jump(sc) / 0.25)))
 
 
 def test_an_unset_scale_is_auto_for_snn_lqg_and_one_for_the_paper_methods():

@@ -9,8 +9,9 @@
 namespace snnctrl {
 
 // The coding error may add this share to the LQG variance of every state (the spikes'
-// size is the largest that keeps it there), split equally over the network coordinates.
-constexpr double kCodingVarianceShare = 0.01;
+// size is the largest that keeps it there, then rounded down to a power of two: between a
+// quarter and all of it), split equally over the network coordinates.
+constexpr double kCodingVarianceShare = 0.04;
 // Standard deviation of the coding error along one coordinate, in units of one spike's
 // jump in it (the greedy rule keeps the error inside half a decoder column).
 constexpr double kCodingErrorPerJump = 0.5;
@@ -48,7 +49,7 @@ Vec state_range(const Scenario& s);
 // The RMS entry of the decoder D the spiking methods will use (what one spike adds).
 double decoder_entry_scale(const Scenario& s);
 
-// tolerated_jump / decoder_entry_scale rounded to the nearest power of two (in log2):
+// tolerated_jump / decoder_entry_scale rounded down to a power of two:
 // network.state_scale = "auto".
 Vec auto_state_scale(const Scenario& s);
 
