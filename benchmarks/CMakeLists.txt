@@ -3,7 +3,7 @@
 # when it is built (see benchmarks/README.md).
 add_executable(bench_core bench_core.cpp)
 target_link_libraries(bench_core PRIVATE snnctrl_core)
-# What a 16-byte offset of the hot arrays costs the impulse passes (docs/performance.md,
+# What a 16-byte offset of the hot arrays costs the impulse passes (docs/notes/performance.md,
 # "Cache-line alignment").
 add_executable(bench_alignment bench_alignment.cpp)
 target_link_libraries(bench_alignment PRIVATE snnctrl_core)

@@ -417,7 +417,7 @@ def write_markdown(res, path):
                   "A neuron-pass is one sweep over the neurons: a step makes about 2 + (spikes per step) of them "
                   "(the drive G^T(c + L G r), then one V -= G^T G_i update and argmax per spike), so that column "
                   "is the cost per neuron with the falling spike rate taken out. From N = 65536 on the engine defers "
-                  "the spikes instead (docs/performance.md, \"Deferred spikes at large N\"): one pass over the "
+                  "the spikes instead (docs/notes/performance.md, \"Deferred spikes at large N\"): one pass over the "
                   "decoder a step and, per spike, one over a 20-byte-a-neuron bound panel, so the column there "
                   "counts passes of unequal size."]
     s = res["slopes"]

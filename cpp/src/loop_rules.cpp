@@ -83,7 +83,7 @@ int distinct_neurons(const std::vector<int>& fired) {
   // each spiking neuron once in increasing order; impulse steps may repeat neurons, and
   // there each neuron's first occurrence is counted in a per-thread bit set, cleared again
   // from the same list (O(spikes), N / 8 bytes; a sort of the step's list was 10 % of a
-  // spike-heavy orbit run, docs/performance.md).
+  // spike-heavy orbit run, docs/notes/performance.md).
   if (std::adjacent_find(fired.begin(), fired.end(), std::greater_equal<int>()) == fired.end())
     return static_cast<int>(fired.size());
   thread_local std::vector<std::uint64_t> seen;

@@ -96,7 +96,7 @@ SpikeCodingNetwork::SpikeCodingNetwork(const NetworkConfig& cfg, Mat G, Vec thre
   spikes_.reserve(static_cast<std::size_t>(cfg_.spike_mode == SpikeMode::PaperCode ? N : std::min<long>(cap_, 4 * N + 100)));
   if (cfg_.dense_reference) dense_GtG_ = G_.transpose() * G_;
   // Large float64 networks stream memory every pass: there Eigen's column-major products
-  // over G^T (12 column streams) ran faster than the fused panel passes (docs/performance.md),
+  // over G^T (12 column streams) ran faster than the fused panel passes (docs/notes/performance.md),
   // with the same sums in the same order, so the same bits.
   const bool panel = cfg_.spike_mode == SpikeMode::Impulse && !cfg_.dense_reference;
   deferred_ = panel && N >= deferred_min_neurons();

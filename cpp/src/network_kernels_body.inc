@@ -270,7 +270,7 @@ long spike_gram(const GramSpikePass& a) {
   // kGramChains arg-max accumulators over consecutive vectors, merged at the end (the
   // per-lane first index of the largest margin, then the smallest index of the largest:
   // the same neuron as one accumulator). One accumulator is a compare-and-blend chain
-  // through every vector; four run side by side (2.1x at N = 350, docs/performance.md).
+  // through every vector; four run side by side (2.1x at N = 350, docs/notes/performance.md).
   constexpr long kGramChains = 4;
   double* Vp = a.V;  // locals: through `a` they were reloaded after every store to V
   const double *Tp = a.T, *col = a.col;
@@ -337,7 +337,7 @@ inline void deferred_block(const Block<S>& b, int m, const DeferredPass<S>& a, c
   {
     // The pending spikes' arithmetic between the loads keeps the out-of-order window from
     // reaching the next blocks; ask for every stream kAhead blocks ahead (at N = 10^6, a
-    // kernel microbenchmark: 0.85 x the time with 6 pending spikes, docs/performance.md).
+    // kernel microbenchmark: 0.85 x the time with 6 pending spikes, docs/notes/performance.md).
     // Bytes of one block's V (or T), and of its r (or noise), always doubles.
     constexpr long kAhead = 3, kBlockBytes = kLanes * static_cast<long>(sizeof(S)), kRateBytes = kLanes * 8;
     for (long i = 0; i < kBlockBytes * m; i += 64) prefetch_ahead<0>(b.panel, kAhead * kBlockBytes * m + i);
@@ -395,7 +395,7 @@ long deferred_pass_of(const Panel<S>& p, const DeferredPass<S>& a) {
   DeferredStats<S> st;
   const StepPass<S>& s = a.step;
   // One stream, not kSegments: with the pending spikes' arithmetic between the loads,
-  // four interleaved streams ran 1.15-1.2x slower at N = 10^6 (docs/performance.md).
+  // four interleaved streams ran 1.15-1.2x slower at N = 10^6 (docs/notes/performance.md).
   const long best = over_panel<S, DeferredOp<S, kStep>, 1>(p, s.V, s.T, kStep ? s.r : nullptr, kStep ? s.noise : nullptr,
                                                            DeferredOp<S, kStep>{a, p.m, StepTerms<S>(s), &st});
   double mx = 0;

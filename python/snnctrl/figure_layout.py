@@ -1,6 +1,6 @@
 """Laying out and writing figures without matplotlib's repeated measuring.
 
-Two costs of matplotlib 3.6+ that give nothing back here (docs/performance.md, "The
+Two costs of matplotlib 3.6+ that give nothing back here (docs/notes/performance.md, "The
 report's figures drawn once, the paper-code rate pass, distinct neurons"):
 
 * ``Figure.tight_layout(rect=...)`` measures every Axes' tight bounding box twice, once

@@ -88,7 +88,7 @@ def test_float32_is_deterministic():
 
 
 def test_float32_stays_statistically_close_to_float64():
-    # Paired per-seed ratios (docs/performance.md has the 20-seed measurement): the
+    # Paired per-seed ratios (docs/notes/performance.md has the 20-seed measurement): the
     # spike count and estimation error agree to well under a percent on average, the
     # state error (sensitive to every changed spike) within its seed-to-seed spread.
     spikes, est, state, differ = [], [], [], 0

@@ -1,5 +1,5 @@
 """The paper-code step's voltage noise: one draw a step against the published four stage
-draws (network.paper_noise; docs/theory.md, docs/performance.md)."""
+draws (network.paper_noise; docs/theory.md, docs/notes/performance.md)."""
 
 import numpy as np
 import pytest

@@ -4,7 +4,7 @@ non-spiking filter of the same preset (the network's spike-free limit).
 The costs nu and mu are set to zero: they are absolute penalties on rates, and with
 ever smaller kernels they would dominate the thresholds (nu lambda >> |D_i|^2) and
 keep the network from representing small errors at all. docs/figures/spike_free_limit.png
-shows the same sweep (docs/make_figures.py).
+shows the same sweep (scripts/make_figures.py).
 """
 
 import numpy as np

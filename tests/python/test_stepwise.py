@@ -83,7 +83,7 @@ def test_get_set_state_and_pickle_resume_bit_for_bit(method):
 
 @pytest.mark.parametrize("precision", ["float64", "float32"])
 def test_large_network_defers_spikes_yet_steps_and_resumes_bit_for_bit(precision):
-    """N >= 65536: spikes wait for the next pass (docs/performance.md, "Deferred spikes at
+    """N >= 65536: spikes wait for the next pass (docs/notes/performance.md, "Deferred spikes at
     large N"); the step-wise loop, a state taken with spikes pending and a pickle still
     give simulate's bits."""
     sc = snnctrl.load_scenario("rendezvous").with_overrides(

@@ -1,7 +1,7 @@
 // std::vector with storage on a cache-line (64-byte) boundary, for the arrays the hot
 // loops stream through. malloc gives 16 bytes; then where an AVX2 load of 32 bytes splits
 // a cache line depends on the heap's history, and the same passes ran 12-17 % slower at a
-// 16-byte offset than on a line boundary (N = 1000 and 350; docs/performance.md,
+// 16-byte offset than on a line boundary (N = 1000 and 350; docs/notes/performance.md,
 // "Cache-line alignment").
 // The Eigen vectors get the same boundary from EIGEN_MAX_ALIGN_BYTES=64 (CMakeLists.txt).
 #pragma once

@@ -15,7 +15,7 @@ namespace snnctrl {
 // the tail generator, and, if rejected, the tail generator's next ziggurat normal.
 // Lanes 0..3 are the (seed, stream) state jumped 1..4 times by 2^128 steps and the tail
 // generator is that state itself: five non-overlapping stretches of one sequence.
-// Every instruction-set level gives the same numbers bit for bit (docs/performance-noise-stream.md).
+// Every instruction-set level gives the same numbers bit for bit (docs/notes/performance-noise-stream.md).
 class LaneRng {
  public:
   // Lane l's four words at [4 l, 4 l + 4), then the tail generator's at [16, 20).

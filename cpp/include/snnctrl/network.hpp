@@ -57,7 +57,7 @@ void set_deferred_min_neurons(long n);
 // Impulse-mode float64 networks on the panel kernels with at most this many neurons keep
 // each spiking neuron's Gram column G^T g_i (N doubles, computed at its first spike, in
 // the spike pass's own sums) and take a spike off the voltages from it: N loads instead
-// of an m x N pass, the same bits (docs/performance.md). Memory: up to N^2 doubles
+// of an m x N pass, the same bits (docs/notes/performance.md). Memory: up to N^2 doubles
 // (8 MiB at the default 1024). Tests and benchmarks move it (0: never).
 long gram_max_neurons();
 void set_gram_max_neurons(long n);

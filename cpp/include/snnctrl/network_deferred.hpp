@@ -8,7 +8,7 @@
 // a rigorous slack, and only the few neurons that bound cannot rule out are evaluated
 // exactly. The next pass over the decoder (the next step's, or a flush) applies the
 // pending spikes with the eager pass's very operations, so every voltage, spike and
-// output keeps its bits (docs/performance.md, "Deferred spikes").
+// output keeps its bits (docs/notes/performance.md, "Deferred spikes").
 #pragma once
 #include <cstdint>
 #include <vector>

@@ -48,7 +48,7 @@ class Rng {
 };
 
 // Instruction-set level of fill_normal's block kernel. Every level gives the same
-// numbers bit for bit (docs/performance-rng-sweep.md); the best the CPU has is used
+// numbers bit for bit (docs/notes/performance-rng-sweep.md); the best the CPU has is used
 // unless the environment variable SNNCTRL_ISA=sse2 asks for the portable one (set_isa_level sets both).
 enum class SimdLevel { Scalar = 0, Avx2 = 1 };
 SimdLevel normal_kernel_level();

@@ -1,4 +1,4 @@
-"""Regenerate the figures of docs/ (python docs/make_figures.py).
+"""Regenerate the figures of docs/ (python scripts/make_figures.py).
 
 * ``spike_free_limit.png``: docs/theory.md section 7 (the network converges to the MSIF).
 * ``run-<preset>/*.png``: what ``snnctrl run <preset> --seed 0`` writes (controlled
@@ -24,7 +24,7 @@ from snnctrl.plots import write_run_figures  # noqa: E402
 from snnctrl.runner import DEFAULT_METHODS, run_methods  # noqa: E402
 from snnctrl.styles import method_label, method_style  # noqa: E402
 
-OUT = pathlib.Path(__file__).resolve().parent / "figures"
+OUT = pathlib.Path(__file__).resolve().parents[1] / "docs" / "figures"
 #: Presets and seed of the ``snnctrl run`` figures.
 RUN_PRESETS, RUN_SEED = ("workbench", "rendezvous"), 0
 
