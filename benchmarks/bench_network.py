@@ -308,7 +308,7 @@ def _child_run(cmd_impl, n, s):
 def bench_large(N, steps, with_numpy, repeats):
     """Each implementation in fresh subprocesses, interleaved; medians over the repeats."""
     out = {"N": N, "steps": steps, "repeats": repeats}
-    print(f"  N = 100: baseline (subprocess)", flush=True)
+    print("  N = 100: baseline (subprocess)", flush=True)
     out["baseline"] = _child_run("cpp", 100, 2)
     impls = {"cpp": "cpp"}
     if with_numpy:

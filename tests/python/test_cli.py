@@ -5,7 +5,6 @@ import subprocess
 import sys
 
 import numpy as np
-import pytest
 
 import snnctrl
 from snnctrl.cli import build_parser
