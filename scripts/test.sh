@@ -5,7 +5,9 @@
 # command, sdist, repaired wheel; system Eigen hidden), installs the wheel that check built
 # from the sdist, then runs the ctest suite and the FMU tests in the sanitizer build
 # (scripts/sanitize.sh; SNNCTRL_SANITIZE=0 uses a release build instead); pytest against the
-# installed wheel; the fuzzer (scripts/fuzz.sh), against the sanitized FMU libraries.
+# installed wheel; the documentation site with warnings as errors (scripts/build-docs.sh) and
+# the linters (ruff; the clang-format report); the fuzzer (scripts/fuzz.sh), against the
+# sanitized FMU libraries.
 # Safe to run again on the same machine. SNNCTRL_SKIP_INSTALL_CHECKS=1 skips the checks and
 # builds the package from the source tree instead; SNNCTRL_SKIP_FUZZ=1 skips the fuzzer.
 set -euo pipefail
@@ -83,8 +85,21 @@ if [ "$py_rc" != 0 ] || [ "$asan_rc" != 0 ]; then
 fi
 t2=$(date +%s)
 
+# The documentation site with warnings as errors (scripts/build-docs.sh: the docs extra, then
+# sphinx-build -W), then the linters of the lint extra: ruff (pyproject.toml [tool.ruff]) and
+# the clang-format report (scripts/check-format.sh; fails only with SNNCTRL_STRICT_FORMAT=1).
+PYTHON="$PY" bash scripts/build-docs.sh
+echo "== lint: ruff check; clang-format report"
+mapfile -t lint_reqs < <("$PY" scripts/extra_requirements.py lint)
+"$PY" -m pip install -q --disable-pip-version-check "${lint_reqs[@]}" 2>&1 | grep -v "^WARNING: Location" || true
+"$PY" -m ruff check python tests scripts benchmarks examples docs
+cf="$("$PY" -c 'import sysconfig; print(sysconfig.get_path("scripts"))')/clang-format"
+[ -x "$cf" ] && export CLANG_FORMAT="$cf"
+bash scripts/check-format.sh | tail -1
+t3=$(date +%s)
+
 # The fixed-seed fuzzer (docs/reliability.md); FMU states against the sanitized libraries.
 [ "${SNNCTRL_SKIP_FUZZ:-0}" = 1 ] || PYTHON="$PY" bash scripts/fuzz.sh
-echo "== stages: ctest + sanitizer build $(( t1 - t0 )) s, pytest + sanitized FMU tests $(( t2 - t1 )) s, fuzz $(( $(date +%s) - t2 )) s"
+echo "== stages: ctest + sanitizer build $(( t1 - t0 )) s, pytest + sanitized FMU tests $(( t2 - t1 )) s, docs + lint $(( t3 - t2 )) s, fuzz $(( $(date +%s) - t3 )) s"
 
 echo "== all tests passed in $(( $(date +%s) - start )) s"
