@@ -23,9 +23,9 @@ extensions = [
 
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
 root_doc = "index"
-# docs/notes/ is the developers' lab notebook, not part of the user documentation;
-# docs/figures/ holds images only.
-exclude_patterns = ["_build", "notes/**", "figures/**", "_ext/**", "README.md"]
+# docs/notes/ (the developers' lab notebook) is built as its own section, after the user
+# pages; docs/figures/ holds images only.
+exclude_patterns = ["_build", "figures/**", "_ext/**"]
 
 myst_enable_extensions = ["colon_fence", "dollarmath"]
 myst_heading_anchors = 3

@@ -3,7 +3,7 @@
 * ``spike_free_limit.png``: docs/theory.md section 7 (the network converges to the MSIF).
 * ``run-<preset>/*.png``: what ``snnctrl run <preset> --seed 0`` writes (controlled
   states, estimation errors with each method's 3 sigma bound, spike rasters), for the
-  two corrected presets; README points at them.
+  two corrected presets; the README shows the rendezvous' states.
 """
 
 import pathlib

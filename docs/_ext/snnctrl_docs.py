@@ -3,15 +3,21 @@
 * ``{snnctrl-methods}``: the table of closed-loop methods, from ``snnctrl.methods()`` and
   ``snnctrl.method_info()``, with the CLI's default run and the FMU export's choices, so
   the documented ``--methods`` / ``--method`` lists are the registry's.
+* A link from a page to a Markdown file of the repository outside docs/ (an example's
+  README) becomes a download of that file, as MyST already does for every other file
+  type, instead of a reference to a document that is not in the site.
 * At ``builder-inited``, docs/scenarios.md is compared with what scripts/gen_scenarios.py
   renders from the core's field table; a difference is a warning (an error under ``-W``).
 """
 
 import importlib.util
+import os
 import pathlib
 
 from docutils import nodes
 from docutils.statemachine import StringList
+from sphinx import addnodes
+from sphinx.transforms import SphinxTransform
 from sphinx.util import logging
 from sphinx.util.docutils import SphinxDirective
 
@@ -58,6 +64,28 @@ class MethodsTable(SphinxDirective):
         return container.children
 
 
+class RepositoryFileLinks(SphinxTransform):
+    """Links to Markdown files outside the source folder: downloads of the file."""
+
+    default_priority = 100
+
+    def apply(self, **kwargs):
+        srcdir = pathlib.Path(self.env.srcdir).resolve()
+        docdir = (srcdir / self.env.docname).parent
+        for ref in list(self.document.findall(addnodes.pending_xref)):
+            target = ref.get("reftarget", "")
+            if ref.get("reftype") != "myst" or ref.get("refdomain") != "doc" or not os.path.isabs(target):
+                continue
+            path = pathlib.Path(target + ".md")
+            if not path.is_file() or srcdir in path.resolve().parents:
+                continue
+            download = addnodes.download_reference(
+                "", "", *ref.children, refdomain=None, reftype="myst", refdoc=self.env.docname,
+                refexplicit=ref.get("refexplicit", False), reftarget=os.path.relpath(path, docdir),
+                classes=ref.get("classes", []))
+            ref.replace_self(download)
+
+
 def check_scenarios_page(app):
     """Warn when docs/scenarios.md is not what scripts/gen_scenarios.py renders.
 
@@ -88,5 +116,6 @@ def setup(app):
         Extension metadata.
     """
     app.add_directive("snnctrl-methods", MethodsTable)
+    app.add_transform(RepositoryFileLinks)
     app.connect("builder-inited", check_scenarios_page)
     return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}
