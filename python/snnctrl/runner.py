@@ -112,6 +112,9 @@ def format_table(scenario, results, state_names=None):
         lines.append(row("saturated", lambda r: f"{100 * r.saturated_share:.3g}%", "s"))
     lines.append(row("wall s", lambda r: r.wall_seconds, ".3g", lambda r: True))
     lines += [f"{m}: {results[m].diverged['message']}" for m in diverged]
+    # the network coordinates each spiking method used ("auto" resolved): no silent choice
+    lines += [f"{m}: network coordinates x / [{', '.join(f'{v:.3g}' for v in results[m].state_scale)}]"
+              for m in methods if results[m].is_spiking and results[m].state_scale.size]
     return "\n".join(lines)
 
 

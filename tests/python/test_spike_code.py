@@ -129,3 +129,35 @@ def test_a_run_stopped_at_its_first_step_has_defined_summaries():
     assert r.diverged is not None and r.diverged["step"] == 1
     assert np.isnan(r.spike_fraction) and np.isnan(r.spikes_per_step) and np.isnan(r.saturated_share)
     assert r.summary()["diverged"]["step"] == 1
+
+
+ZOO = PLANTS.parent / "zoo"
+
+
+@pytest.mark.parametrize("path", sorted(ZOO.glob("*.toml")), ids=lambda p: p.stem)
+def test_snn_lqg_meets_the_goal_on_the_zoo(path):
+    # The goal, on 3 seeds here (docs/custom-plant.md has the 10-seed table): within
+    # 1.10 x lqg on every state (mean of paired per-seed ratios) at <= 1 % of possible
+    # spikes, N = 400, every network key at its default, never at the spike cap.
+    try:
+        sc = snnctrl.load_scenario(str(path))
+    except snnctrl.ScenarioError as exc:
+        pytest.xfail(f"refused when read: {exc}")  # recorded in the zoo's own tests
+    ratios, shares = [], []
+    for seed in range(3):
+        base = snnctrl.simulate(sc, "lqg", seed=seed).avg_abs_state
+        r = snnctrl.simulate(sc, "snn-lqg", seed=seed)
+        ratios.append(r.avg_abs_state / base)
+        shares.append(r.spike_fraction)
+        assert r.worst_step_spikes < 4 * sc.N + 100
+    assert np.all(np.mean(ratios, axis=0) <= 1.10), np.mean(ratios, axis=0)
+    assert np.mean(shares) <= 0.01
+
+
+def test_the_rendezvous_from_10_km_follows_lqg_after_its_transient():
+    sc = snnctrl.load_scenario("rendezvous")
+    x0 = [v * 10000.0 / 70.0 for v in sc.config["simulation"]["x0"]]  # 10 km out, 10^5 sensor-noise levels
+    far = sc.with_overrides({"simulation.x0": x0, "simulation.xhat0": x0, "network.N": 400})
+    for seed in (0, 1):
+        ratio = snnctrl.simulate(far, "snn-lqg", seed=seed).avg_abs_state / snnctrl.simulate(far, "lqg", seed=seed).avg_abs_state
+        assert np.all(ratio <= 1.10), ratio
