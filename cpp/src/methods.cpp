@@ -16,9 +16,9 @@ const std::vector<MethodInfo>& method_registry() {
        "spiking MSIF feeding a conventional LQR, Fig. 2"},
       {"lqr-sif", "LQR-SIF", E::SIF, A::FilterLqr, false, "sliding innovation filter + LQR"},
       {"snn-lqg", "SNN-LQG", E::Kalman, A::SingleNetwork, false,
-       "one spiking network estimates (Kalman-Bucy gain) and controls (LQR), Fig. 3"},
+       "one spiking network estimates (the Kalman filter of lqg) and controls (LQR), Fig. 3"},
       {"snn-kf+lqr", "SNN-KF+LQR", E::Kalman, A::SpikingFilter, false,
-       "spiking Kalman-Bucy filter feeding a conventional LQR, Fig. 2"},
+       "spiking Kalman filter feeding a conventional LQR, Fig. 2"},
   };
   return registry;
 }
