@@ -112,7 +112,7 @@ def check_scenario(sc):
         raise NotImplementedError("faults (silencing, outliers)")
     if any(cfg["reference"][k] is not None for k in ("x", "times", "values")):
         raise NotImplementedError("a reference trajectory (the regulation target is zero)")
-    if cfg["network"]["leak"] not in ("leaky", "compensated"):  # pragma: no cover - schema
+    if cfg["network"]["leak"] not in ("auto", "leaky", "compensated"):  # pragma: no cover - schema
         raise NotImplementedError(f"network.leak = {cfg['network']['leak']!r}")
 
 
@@ -216,7 +216,7 @@ def simulate(scenario, seed=0, weights="lowrank", process_noise=None, sensor_noi
     sigma_v = float(net["voltage_noise"]) * np.sqrt(dt) if voltage_noise else 0.0
     cap = int(net["max_spikes_per_step"]) or 4 * N + 100   # safety cap (theory.md: 4 N + 100)
 
-    leaky = net["leak"] == "leaky"
+    leaky = net["leak"] in ("leaky", "auto")  # "auto": leaky for the MSIF network (theory.md section 10)
     scale = np.ones(nx) if net["state_scale"] is None else np.asarray(net["state_scale"], dtype=float)
     Sm, Sinv = np.diag(scale), np.diag(1.0 / scale)
     Kc_xi = Kc @ Sm                               # the LQR in network coordinates

@@ -66,7 +66,7 @@ class NetworkSpec:
         ref.check_scenario(sc)
         cfg = sc.config
         net = cfg["network"]
-        if net["leak"] != "leaky" or net["state_scale"] is not None:
+        if net["leak"] not in ("leaky", "auto") or net["state_scale"] is not None:  # "auto": leaky for the MSIF
             raise NotImplementedError("peers: leaky voltage and no state_scale only")
         self.scenario, self.seed = sc, seed
         A, B, C, dt = sc.A, sc.B, sc.C, sc.dt
