@@ -101,7 +101,7 @@ LqgLoop lqg_loop(const Scenario& s) {
   // Unstable, or so slow that it is the rounding of a marginal mode without process noise
   // (a Jordan block's computed eigenvalue is 1 - O(sqrt(eps))): steps to halve an error.
   const double halving = filter_radius < 1.0 ? std::log(0.5) / std::log(filter_radius) : HUGE_VAL;
-  if (!(halving <= kSlowestFilterRuns * static_cast<double>(std::max(s.steps, 1L))))
+  if (!(halving <= kSlowestFilterRuns * static_cast<double>(std::max(s.steps, kShortestRunSteps))))
     throw InvalidArgument("network.state_scale", "\"auto\" needs the Kalman filter's steady state, and it is not "
                                                  "stable (pole magnitude " + number(filter_radius) +
                                                  "): a marginal mode without process noise? Give noise.Q on it, "

@@ -22,6 +22,8 @@ constexpr double kFineNeuronShare = 0.5;
 // A steady Kalman filter slower than this many runs to halve an error is taken for what it
 // is in practice: a marginal mode without process noise, with no stabilising steady state.
 constexpr double kSlowestFilterRuns = 1000.0;
+// ... runs counted as at least this many steps (a one-step run is sized like a longer one).
+constexpr long kShortestRunSteps = 1000;
 
 // The sampled LQG loop the spike code is sized for: plant, Kalman filter one-step map
 // (sampled update or Kalman-Bucy flow, as estimator.kalman_update says) and LQR gain.
