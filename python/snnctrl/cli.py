@@ -9,6 +9,7 @@ import importlib
 import sys
 
 from .errors import ScenarioError, SimulationDiverged
+from .files import EXIT_OUTPUT_ERROR, OutputError, os_error_reason
 
 #: Sub-command modules, in the order ``snnctrl --help`` lists them.
 COMMANDS = ("run", "scenarios", "export_fmu", "reproduce")
@@ -40,7 +41,10 @@ def main(argv=None):
     Returns
     -------
     int
-        Exit status.
+        Exit status: 0; 2 for a bad argument or scenario; 3 when a run diverged; 4 when an
+        output file could not be written (:data:`snnctrl.files.EXIT_OUTPUT_ERROR`; the message
+        names the file and the cause, and no half-written file is left under its name); 5
+        when another ``snnctrl reproduce`` holds the ``--out`` folder; 130 when interrupted.
     """
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -52,6 +56,13 @@ def main(argv=None):
     except (ScenarioError, ValueError) as exc:
         print(f"snnctrl: error: {exc}", file=sys.stderr)
         return 2
+    except OutputError as exc:  # a file of the outputs: nothing half-written is left under its name
+        print(f"snnctrl: error: {exc}", file=sys.stderr)
+        return EXIT_OUTPUT_ERROR
+    except OSError as exc:  # any other file error: one line naming the file and the cause
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"snnctrl: error: {where}{os_error_reason(exc)}", file=sys.stderr)
+        return EXIT_OUTPUT_ERROR
     except SimulationDiverged as exc:
         print(f"snnctrl: {exc}", file=sys.stderr)
         return 3

@@ -14,6 +14,8 @@ report's figures drawn once, the paper-code rate pass, distinct neurons"):
 
 import pathlib
 
+from .files import atomic_write
+
 __all__ = ["tight_layout", "save_png"]
 
 
@@ -85,6 +87,9 @@ def save_png(fig, path, dpi):
     no_default = not (mpl.rcParams["figure.autolayout"] or mpl.rcParams["figure.constrained_layout.use"])
     if no_default and isinstance(fig.get_layout_engine(), PlaceHolderLayoutEngine):
         fig.set_layout_engine(None)
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
+    try:
+        with atomic_write(path, "wb") as f:  # whole or not at all (snnctrl.files)
+            fig.savefig(f, dpi=dpi, format="png")
+    finally:
+        plt.close(fig)
     return path

@@ -15,6 +15,7 @@ import uuid
 import zipfile
 
 from . import _core
+from .files import atomic_write
 from .presets import load_scenario
 
 #: Methods a controller FMU can run (the core's method registry).
@@ -94,8 +95,7 @@ def export_fmu(scenario, path, method="snn-lqr-msif", plant=False, fmi_version=2
     binary = _binary(identifier, fmi_version)
     path = pathlib.Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
+    with atomic_write(path, "wb") as f, zipfile.ZipFile(f, "w", zipfile.ZIP_DEFLATED) as zf:
         zf.writestr("modelDescription.xml", xml)
         zf.write(binary, f"binaries/{_PLATFORM_DIR[fmi_version]}/{identifier}.so")
         zf.writestr("resources/scenario.txt", sc.to_text())
@@ -103,5 +103,4 @@ def export_fmu(scenario, path, method="snn-lqr-msif", plant=False, fmi_version=2
         licence = fmu_binary_dir() / "LICENSE-fmi-headers.txt"
         if licence.is_file():
             zf.write(licence, "documentation/licenses/LICENSE-fmi-headers.txt")
-    os.replace(tmp, path)
     return path

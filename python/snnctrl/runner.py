@@ -9,6 +9,7 @@ from . import _core
 from .api import methods as all_methods
 from .api import simulate
 from .energy import result_per_step
+from .files import atomic_write, write_text
 from .labels import state_labels
 from .presets import load_scenario
 from .progress import ProgressBar
@@ -141,7 +142,7 @@ def save_outputs(out_dir, scenario, seed, results, figures=True):
     written = []
     summary = out / "summary.json"
     first = next(iter(results.values()))
-    summary.write_text(json.dumps({
+    write_text(summary, json.dumps({
         "scenario": scenario.name, "source": scenario.source, "seed": int(seed), "dt": scenario.dt,
         "steps": scenario.steps, "t_avg": scenario.t_avg, "lqr_gain": np.asarray(first.lqr_gain).tolist(),
         "methods": {m: r.summary() for m, r in results.items()},
@@ -150,7 +151,8 @@ def save_outputs(out_dir, scenario, seed, results, figures=True):
     keys = ("t", "x", "x_hat", "u", "z", "P_diag", "spike_steps", "spike_neurons", "active_fraction")
     arrays = {f"{m}/{key}": getattr(r, key) for m, r in results.items() for key in keys}
     ts = out / "timeseries.npz"
-    np.savez_compressed(ts, **arrays)
+    with atomic_write(ts, "wb") as f:  # a file object: numpy appends no ".npz" to the temporary name
+        np.savez_compressed(f, **arrays)
     written.append(ts)
     if figures:
         from . import plots

@@ -56,11 +56,9 @@ def run(args):
     writable_file(out, "-o")
     try:
         path = export_fmu(scenario, out, method=args.method, plant=args.plant, fmi_version=args.fmi, seed=args.seed)
-    except OSError as exc:
-        # A system error names the exporter's OUT.tmp; name the user's file. (The exporter's own
-        # missing-binaries message has no file name and says what to install.)
-        msg = str(exc) if exc.filename is None else f"-o {out}: cannot write this file ({exc.strerror})"
-        print(f"snnctrl: error: {msg}", file=sys.stderr)
+    except FileNotFoundError as exc:  # the binaries are not installed: the message says what to install
+        print(f"snnctrl: error: {exc}", file=sys.stderr)
         return 2
+    # A write error of the archive is an OutputError naming the user's file (snnctrl.files): the CLI prints it.
     print(f"wrote {path}", file=sys.stderr)
     return 0

@@ -3,6 +3,7 @@
 import sys
 
 from .destinations import writable_file
+from ..files import write_text
 from ..presets import load_scenario, preset_names, preset_text
 
 
@@ -44,7 +45,7 @@ def run(args):
     text = preset_text(args.name)
     if args.copy:
         path = writable_file(args.copy, "--copy", overwrite=args.force)
-        path.write_text(text)
+        write_text(path, text)
         print(f"wrote {path}", file=sys.stderr)
     else:
         sys.stdout.write(text)

@@ -14,9 +14,9 @@ import hashlib
 import json
 import os
 import pathlib
-import uuid
 import warnings
 
+from ..files import os_error_reason, write_text
 from .worker import METRICS_VERSION, core_fingerprint
 
 #: Layout of a cache file; files of another format are recomputed.
@@ -89,6 +89,7 @@ class RunCache:
         self.dir.mkdir(parents=True, exist_ok=True)
         self._texts = {}
         self._context = None
+        self._unstored = 0  # entries put() could not store (one warning for all: a full disk fails them all)
 
     def _path(self, key):
         return self.dir / f"{key}.json"
@@ -151,7 +152,7 @@ class RunCache:
         return entry["result"]
 
     def put(self, key, spec, result):
-        """Store a finished run atomically (a :class:`CacheWarning` when it cannot be stored).
+        """Store a finished run atomically (one :class:`CacheWarning`, at the first entry that cannot be stored).
 
         Parameters
         ----------
@@ -159,15 +160,14 @@ class RunCache:
         spec, result : dict
         """
         p = self._path(key)
-        tmp = p.with_name(f".{p.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp")
-        try:
-            with open(tmp, "w", encoding="utf-8") as f:
-                f.write(_canonical(self._entry(key, spec, result)))
-            os.replace(tmp, p)
+        try:  # entries verify on reading: no fsync per run
+            write_text(p, _canonical(self._entry(key, spec, result)), durable=False)
         except (OSError, ValueError) as exc:
-            tmp.unlink(missing_ok=True)
-            warnings.warn(f"cannot store cache entry {p} ({exc}); the run is used but not cached", CacheWarning,
-                          stacklevel=2)
+            self._unstored += 1
+            if self._unstored == 1:
+                why = os_error_reason(exc) if isinstance(exc, OSError) else str(exc)
+                warnings.warn(f"cannot store cache entry {p} ({why}); the run is used but not cached, and so is "
+                              "every later run this sweep cannot store", CacheWarning, stacklevel=2)
 
     def __len__(self):
         return sum(1 for _ in self.dir.glob("*.json"))

@@ -5,6 +5,7 @@ import json
 import pathlib
 
 from .. import __version__
+from ..files import atomic_write, write_text
 from ..presets import preset_names
 from .tables import paper
 from .worker import core_fingerprint, json_clean
@@ -53,7 +54,7 @@ def write_csvs(out_dir, experiments, results, keys):
             rows.append(row)
         cols = list(dict.fromkeys(k for row in rows for k in row))
         path = pathlib.Path(out_dir) / f"{e.name}.csv"
-        with path.open("w", newline="") as f:
+        with atomic_write(path, "w", newline="") as f:
             w = csv.DictWriter(f, fieldnames=cols)
             w.writeheader()
             for row in rows:
@@ -96,5 +97,5 @@ def write_results_json(path, experiments, results, keys, summaries, info, seeds)
         text = json.dumps(doc, separators=(",", ":"), allow_nan=False)
     except (TypeError, ValueError):  # a NaN or numpy value in a label or spec: clean it all
         text = json.dumps(json_clean(doc), separators=(",", ":"))
-    path.write_text(text)
+    write_text(path, text)
     return path

@@ -18,6 +18,7 @@ import time
 import numpy as np
 
 from .. import __version__
+from ..files import write_text
 from ..presets import load_scenario, preset_text
 from ..styles import method_label
 from .doc import Doc
@@ -288,8 +289,8 @@ def write_report(out_dir, experiments, outcome, seeds, info, progress=None, work
                                           meanwhile=lambda: csvs.extend(write_csvs(out, experiments, outcome.results,
                                                                                    keys)))
     md, page = out / "report.md", out / "report.html"
-    md.write_text(doc.markdown())
-    page.write_text(doc.html("SNN-LQR-MSIF reproduction"))
+    write_text(md, doc.markdown())
+    write_text(page, doc.html("SNN-LQR-MSIF reproduction"))
     js = write_results_json(out / "results.json", experiments, outcome.results, keys,
                             dict(summaries, timing=timing), info, seeds)
     return {"md": md, "html": page, "json": js, "csv": csvs, "figures": figs, "total_s": info["total_s"]}
