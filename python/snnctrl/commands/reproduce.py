@@ -1,7 +1,10 @@
 """``snnctrl reproduce``: every experiment of the paper over many seeds, with a report."""
 
+import contextlib
 import os
+import signal
 import sys
+import threading
 import time
 
 from .destinations import writable_folder
@@ -82,6 +85,27 @@ def _command(args, names):
     return " ".join(parts)
 
 
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, taken like Ctrl-C: the pools stop and release their semaphores, the runs stay cached."""
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt():
+    """Raise :class:`_Terminated` on SIGTERM in the ``with`` block (main thread only; else nothing)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def terminate(signum, frame):
+        raise _Terminated()
+
+    previous = signal.signal(signal.SIGTERM, terminate)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def run(args):
     """Execute ``snnctrl reproduce``.
 
@@ -93,13 +117,13 @@ def run(args):
     Returns
     -------
     int
-        Exit status (130 when interrupted).
+        Exit status: 130 when interrupted (Ctrl-C), 143 on SIGTERM, 5
+        (:data:`~snnctrl.reproduce.out_lock.EXIT_FOLDER_BUSY`) when another run holds ``--out``.
     """
     import matplotlib
 
     matplotlib.use("Agg")  # the report draws to files; the CLI, not the library, picks the backend
-    from ..reproduce.executor import Interrupted, execute
-    from ..reproduce.report import write_report
+    from ..reproduce.out_lock import EXIT_FOLDER_BUSY, FolderBusy, hold_folder
 
     t0 = time.perf_counter()
     names = list(X.EXPERIMENT_NAMES) if args.all else list(dict.fromkeys(args.experiments))
@@ -115,15 +139,29 @@ def run(args):
     exps = X.build_experiments(names, seeds, _split(args.cases), _split(args.families))
     specs = [en.spec for e in exps for en in e.entries]
     writable_folder(args.out, "--out")  # before the sweep, not after it
+    try:
+        with hold_folder(args.out), _sigterm_as_interrupt():  # one run per --out: outputs never mix
+            return _sweep_and_report(args, names, seeds, exps, specs, t0)
+    except FolderBusy as exc:
+        print(f"snnctrl: error: {exc}", file=sys.stderr)
+        return EXIT_FOLDER_BUSY
+
+
+def _sweep_and_report(args, names, seeds, exps, specs, t0):
+    """The sweep and the report of :func:`run`, with ``--out`` held; returns the exit status."""
+    from ..reproduce.executor import Interrupted, execute
+    from ..reproduce.report import write_report
+
     bar = _Progress(args.quiet, "reproduce")
     setup_s = time.perf_counter() - t0
     try:
         outcome = execute(specs, args.out, workers=args.workers, dask_address=args.dask, progress=bar)
     except Interrupted as exc:
         bar.abort()
-        print(f"snnctrl reproduce: interrupted; {exc.done} of {exc.total} runs are finished and kept in "
+        why = "terminated (SIGTERM)" if isinstance(exc.__context__, _Terminated) else "interrupted"
+        print(f"snnctrl reproduce: {why}; {exc.done} of {exc.total} runs are finished and kept in "
               f"{args.out}/runs. Rerun the same command to continue.", file=sys.stderr)
-        return 130
+        return 143 if why != "interrupted" else 130
     bar.close()
     if not args.quiet:
         print(f"sweep: {len(outcome.results)} runs ({outcome.computed} computed, {outcome.cached} reused) in "
@@ -135,6 +173,10 @@ def run(args):
     try:
         paths = write_report(args.out, exps, outcome, seeds, info, workers=args.workers or os.cpu_count() or 1,
                              progress=lambda done, total, name: report_bar(done, total, f"experiments ({name})"))
+    except _Terminated:
+        report_bar.abort()
+        print("snnctrl reproduce: terminated (SIGTERM) while writing the report", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         report_bar.abort()  # end the bar's line before the CLI's "interrupted"
         raise
