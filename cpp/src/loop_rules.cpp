@@ -83,15 +83,25 @@ int distinct_neurons(const std::vector<int>& fired) {
   // each spiking neuron once in increasing order; impulse steps may repeat neurons, and
   // there each neuron's first occurrence is counted in a per-thread bit set, cleared again
   // from the same list (O(spikes), N / 8 bytes; a sort of the step's list was 10 % of a
-  // spike-heavy orbit run, docs/performance.md).
+  // spike-heavy orbit run, docs/performance.md). The per-thread set is a plain array:
+  // a thread_local object with a destructor (a std::vector) would pin the library in
+  // memory past dlclose (__cxa_thread_atexit; docs/reliability.md). Networks beyond its
+  // kSeenWords * 64 neurons take a bit set of their own for the call.
   if (std::adjacent_find(fired.begin(), fired.end(), std::greater_equal<int>()) == fired.end())
     return static_cast<int>(fired.size());
-  thread_local std::vector<std::uint64_t> seen;
+  constexpr std::size_t kSeenWords = 256;  // 16384 neurons, 2 KB a thread
+  thread_local std::uint64_t seen_small[kSeenWords] = {};
+  const int top = *std::max_element(fired.begin(), fired.end());
+  std::vector<std::uint64_t> seen_large;
+  std::uint64_t* seen = seen_small;
+  if (static_cast<std::size_t>(top) >> 6 >= kSeenWords) {
+    seen_large.assign((static_cast<std::size_t>(top) >> 6) + 1, 0u);
+    seen = seen_large.data();
+  }
   int distinct = 0;
   for (int i : fired) {
     const auto word = static_cast<std::size_t>(i) >> 6;
     const std::uint64_t bit = std::uint64_t{1} << (i & 63);
-    if (word >= seen.size()) seen.resize(std::max(word + 1, 2 * seen.size()), 0u);
     distinct += (seen[word] & bit) == 0;
     seen[word] |= bit;
   }

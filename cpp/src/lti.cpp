@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <complex>
+#include <mutex>
 
 namespace snnctrl {
 
@@ -98,17 +99,26 @@ bool is_stabilizable(const Mat& A, const Mat& B) {
   // A run asks about the same pairs several times ((A, B) in Scenario::validate, again
   // when the controller validates the scenario it is built from, and in lqr; (A^T, C^T)
   // twice), and each answer costs an eigen-decomposition and a complex SVD per marginal
-  // mode. The last two pairs asked on this thread are remembered with their answers
-  // (exact matrix equality, so the answer is the one the test would give).
+  // mode. The last two pairs asked in this process are remembered with their answers
+  // (exact matrix equality, so the answer is the one the test would give). A static
+  // memo under a mutex, not a thread_local one: a thread_local object with a destructor
+  // registers that destructor with the C runtime (__cxa_thread_atexit), which then never
+  // unloads the library before the thread ends, so an FMU host's dlclose would leave
+  // every loaded copy mapped (docs/reliability.md). A static's destructor runs at dlclose.
   struct Entry {
     Mat A, B;
     bool stabilizable = false, used = false;
   };
-  thread_local Entry memo[2];
-  thread_local int next = 0;
-  for (const Entry& e : memo)
-    if (e.used && same_matrix(e.A, A) && same_matrix(e.B, B)) return e.stabilizable;
+  static std::mutex lock;
+  static Entry memo[2];
+  static int next = 0;
+  {
+    const std::lock_guard<std::mutex> hold(lock);
+    for (const Entry& e : memo)
+      if (e.used && same_matrix(e.A, A) && same_matrix(e.B, B)) return e.stabilizable;
+  }
   const bool answer = pbh_stabilizable(A, B);
+  const std::lock_guard<std::mutex> hold(lock);
   memo[next] = Entry{A, B, answer, true};
   next = 1 - next;
   return answer;
@@ -126,8 +136,10 @@ Discretized zoh(const Mat& A, const Mat& B, double dt) {
   return {E.topLeftCorner(n, n), E.topRightCorner(n, m)};
 }
 
-Mat process_noise_covariance(const Mat& A, const Mat& Q, double dt) {
-  require_positive(dt, "dt");
+namespace {
+// Van Loan's block exponential, as one expm: exact to rounding while |A dt| is small
+// (its block e^{-A dt} grows like e^{|A dt|}, and overflows for a stiff A).
+Mat van_loan_covariance(const Mat& A, const Mat& Q, double dt) {
   const long n = A.rows();
   Mat M = Mat::Zero(2 * n, 2 * n);
   M.topLeftCorner(n, n) = -A * dt;
@@ -137,6 +149,27 @@ Mat process_noise_covariance(const Mat& A, const Mat& Q, double dt) {
   const Mat Phi = E.bottomRightCorner(n, n).transpose();
   Mat Qd = Phi * E.topRightCorner(n, n);
   return 0.5 * (Qd + Qd.transpose());
+}
+}  // namespace
+
+Mat process_noise_covariance(const Mat& A, const Mat& Q, double dt) {
+  require_positive(dt, "dt");
+  const double a = (A * dt).cwiseAbs().colwise().sum().maxCoeff();  // 1-norm of A dt
+  if (!(a > kVanLoanDirectNorm)) return van_loan_covariance(A, Q, dt);
+  // A stiff or long step (A = diag(-1e6, -1), dt = 0.1: e^{-A dt} = e^{1e5} overflows).
+  // Van Loan over h = dt / 2^s with |A h| <= 1/2, then doubling, each step exact:
+  // Qd(2h) = Qd(h) + Phi(h) Qd(h) Phi(h)^T, Phi(2h) = Phi(h)^2. Every term is a covariance
+  // (no cancellation), so Qd stays symmetric PSD and a decaying Phi underflows to 0 harmlessly.
+  const int s = static_cast<int>(std::ceil(std::log2(a / 0.5)));
+  const double h = dt / std::ldexp(1.0, s);
+  Mat Qd = van_loan_covariance(A, Q, h);
+  Mat Phi = expm(A * h);
+  for (int k = 0; k < s; ++k) {
+    Qd += Phi * Qd * Phi.transpose();
+    Qd = 0.5 * (Qd + Qd.transpose());
+    Phi = Phi * Phi;
+  }
+  return Qd;
 }
 
 Mat psd_factor(const Mat& M) {

@@ -36,7 +36,10 @@ struct Discretized {
 Discretized zoh(const Mat& A, const Mat& B, double dt);
 
 // Covariance of the integrated white noise of spectral density Q over dt (Van Loan):
-// Qd = int_0^dt e^{A s} Q e^{A^T s} ds.
+// Qd = int_0^dt e^{A s} Q e^{A^T s} ds. Up to |A dt|_1 = kVanLoanDirectNorm one block
+// exponential (every preset); beyond it (stiff plants, long steps) Van Loan over
+// dt / 2^s and s exact doublings, since the one exponential would hold e^{|A dt|}.
+inline constexpr double kVanLoanDirectNorm = 1.0;
 Mat process_noise_covariance(const Mat& A, const Mat& Q, double dt);
 
 // A factor L with L L^T = M for a symmetric PSD M: the square root of a diagonal M,
