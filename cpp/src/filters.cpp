@@ -1,6 +1,7 @@
 #include "snnctrl/filters.hpp"
 
 #include <cmath>
+#include <limits>
 #include <type_traits>
 
 #include "column_product.hpp"
@@ -46,6 +47,14 @@ Mat sif_gain(const Mat& C, const Vec& innovation, double delta) {
 
 RiccatiFlow::RiccatiFlow(const Mat& A, const Mat& Q, const Mat& S, double h) {
   const long n = A.rows();
+  if (S.isZero(0.0) && (A * h).cwiseAbs().colwise().sum().maxCoeff() > kVanLoanDirectNorm) {
+    // A stiff linear flow: the Hamiltonian's block e^{-A^T h} would overflow. The same map
+    // P(h) = Phi P Phi^T + Qd from Phi = e^{A h} and the doubling Van Loan (lti.hpp).
+    linear_ = true;
+    F22_ = expm(A * h);
+    F21_ = process_noise_covariance(A, Q, h);
+    return;
+  }
   Mat H(2 * n, 2 * n);
   H << -A.transpose(), S, Q, A;
   const Mat E = expm(H * h);
@@ -299,6 +308,7 @@ void Estimator::reset(const Vec& x0, const Mat& P0) {
   x_ = x0;
   P_ = P0;
   K_ = Mat::Zero(A_.rows(), C_.rows());
+  info_phase_ = false;
   memo_.end();
   memo_pending_ = !memo_config_.empty();
 }
@@ -445,8 +455,16 @@ void Estimator::step_discrete(const Vec& u, const Vec& z) {
 
 void Estimator::sampled_covariance_step(const Vec& innovation) {
   const long n = A_.rows();
+  if (kind_ == FilterKind::Kalman && info_phase_) {
+    information_step();
+    return;
+  }
   const Mat Pp = detail::lyapunov_step(Ad_, P_, Qd_);  // Ad P Ad^T + Qd
   const Mat Szz = C_ * Pp * C_.transpose() + R_;
+  if (kind_ == FilterKind::Kalman && prior_beyond_joseph(Szz) && enter_information_phase()) {
+    information_step();
+    return;
+  }
   switch (kind_) {
     case FilterKind::Kalman:
       K_ = Szz.llt().solve(C_ * Pp).transpose();
@@ -461,6 +479,65 @@ void Estimator::sampled_covariance_step(const Vec& innovation) {
   const Mat IKC = Mat::Identity(n, n) - K_ * C_;
   P_ = detail::lyapunov_step(IKC, Pp, K_ * R_ * K_.transpose());  // Joseph form: IKC Pp IKC^T + K R K^T
   P_ = 0.5 * (P_ + P_.transpose());
+}
+
+// The Joseph form's rounding is eps |Pp| (and its gain's, eps^2 |Pp|) against a posterior of
+// about R in the measured channels, and the prior itself, Ad P Ad^T, loses R once it is
+// 1/eps times larger: beyond kJosephPriorRatio the covariance form is no longer exact to
+// rounding (P0 = 1e50 I on the workbench drove P_diag negative on 999 of 1000 steps).
+bool Estimator::prior_beyond_joseph(const Mat& Szz) const {
+  for (long i = 0; i < Szz.rows(); ++i)
+    if (Szz(i, i) - R_(i, i) > kJosephPriorRatio * R_(i, i)) return true;
+  return false;
+}
+
+bool Estimator::enter_information_phase() {
+  // Y = P^-1 (a huge P is a small Y: exact), and e^{-A dt} for the prediction. Refused (the
+  // covariance form goes on) when P is not positive definite or e^{-A dt} is not finite.
+  const long n = A_.rows();
+  const Eigen::LLT<Mat> llt(P_);
+  if (llt.info() != Eigen::Success) return false;
+  Ad_inv_ = Ad_.partialPivLu().solve(Mat::Identity(n, n));
+  if (!Ad_inv_.allFinite()) return false;
+  Y_ = llt.solve(Mat::Identity(n, n));
+  Y_ = 0.5 * (Y_ + Y_.transpose());
+  Gq_ = psd_factor(Qd_);
+  RinvC_ = R_.llt().solve(C_);
+  info_phase_ = true;
+  return true;
+}
+
+void Estimator::information_step() {
+  // The sampled Kalman step in information form, Y = P^-1, while the prior is too large for
+  // the covariance form: Yp = M - M G (I + G^T M G)^-1 G^T M with M = Ad^-T Y Ad^-1 and
+  // Qd = G G^T (the prediction, no inverse of Pp or Qd), Y = Yp + C^T R^-1 C (the update:
+  // a sum, no cancellation), P = Y^-1, K = P C^T R^-1. A diffuse P0 (1e50) is its
+  // limit: nothing of it is left after the first steps but what the measurements say.
+  const long n = A_.rows();
+  const Mat M = Ad_inv_.transpose() * Y_ * Ad_inv_;
+  const Mat MG = M * Gq_;
+  const Mat T = Mat::Identity(n, n) + Gq_.transpose() * MG;
+  Mat Yp = M - MG * T.llt().solve(MG.transpose());
+  Yp = 0.5 * (Yp + Yp.transpose());
+  Y_ = Yp + C_.transpose() * RinvC_;
+  Y_ = 0.5 * (Y_ + Y_.transpose());
+  const Eigen::LLT<Mat> y_llt(Y_);
+  if (y_llt.info() == Eigen::Success) {
+    P_ = y_llt.solve(Mat::Identity(n, n));
+  } else {  // Y lost definiteness to rounding: invert its eigenvalues, floored at eps of the largest
+    const Eigen::SelfAdjointEigenSolver<Mat> es(Y_);
+    const double floor = es.eigenvalues().cwiseAbs().maxCoeff() * std::numeric_limits<double>::epsilon();
+    P_ = es.eigenvectors() * es.eigenvalues().cwiseMax(floor).cwiseInverse().asDiagonal() *
+         es.eigenvectors().transpose();
+  }
+  P_ = 0.5 * (P_ + P_.transpose());
+  K_ = P_ * RinvC_.transpose();
+  // Back to the covariance form once the next prior is well inside its range.
+  const Mat Pp = detail::lyapunov_step(Ad_, P_, Qd_);
+  const Mat Szz = C_ * Pp * C_.transpose() + R_;
+  bool small = true;
+  for (long i = 0; i < Szz.rows(); ++i) small = small && Szz(i, i) - R_(i, i) < kJosephPriorRatio * 1e-4 * R_(i, i);
+  if (small) info_phase_ = false;
 }
 
 }  // namespace snnctrl

@@ -12,6 +12,11 @@ namespace snnctrl {
 
 enum class FilterKind { Kalman, SIF, MSIF };
 
+// Prior to sensor variance beyond which the sampled Kalman step leaves the covariance
+// (Joseph) form for the information form (Estimator::information_step): 1e8, far above
+// any preset's (at most about 10).
+inline constexpr double kJosephPriorRatio = 1e8;
+
 // sat(v) clipped to [-1, 1]; with first_only, only v(0) is clipped (published-code bug).
 Vec saturate(const Vec& v, bool first_only = false);
 
@@ -91,6 +96,7 @@ class Estimator {
     K_ = K;
     memo_pending_ = false;  // the covariance no longer follows its sequence from P0
     memo_.end();
+    info_phase_ = false;  // a restored state goes on in the covariance form
   }
 
  private:
@@ -99,6 +105,14 @@ class Estimator {
   // step_discrete's K and P (the SIF's K reads the innovation): ZOH prediction, gain,
   // Joseph-form update.
   void sampled_covariance_step(const Vec& innovation);
+  // The sampled Kalman step leaves the covariance form for the information form while a
+  // measured channel's prior variance exceeds kJosephPriorRatio times its sensor variance
+  // (a huge P0), and comes back once the prior is 1e4 times inside that range.
+  bool prior_beyond_joseph(const Mat& Szz) const;
+  bool enter_information_phase();  // false: P not positive definite or e^{-A dt} not finite
+  void information_step();
+  bool info_phase_ = false;
+  Mat Y_, Ad_inv_, Gq_, RinvC_;  // the information phase's Y = P^-1, e^{-A dt}, Qd's factor, R^-1 C
   // step_continuous's published-code RK4 over rk4_scratch_ (the same bits, no allocation).
   void paper_rk4(const Vec& u, const Vec& innovation);
 
