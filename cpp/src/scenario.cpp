@@ -2,8 +2,39 @@
 
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 namespace snnctrl {
+
+namespace {
+double spectral_norm_of_symmetric(const Mat& M) {
+  const Eigen::SelfAdjointEigenSolver<Mat> es(0.5 * (M + M.transpose()), Eigen::EigenvaluesOnly);
+  return es.eigenvalues().cwiseAbs().maxCoeff();
+}
+}  // namespace
+
+void Scenario::check_paper_rk4_covariance() const {
+  // The published code's RK4 step of P' = A P + P A^T + Q - P S P: for a large P the
+  // quadratic term dominates, and with z = dt |S| |P| one step maps p to p (1 - z + ...),
+  // accurate up to z ~ 1 and negative from z ~ 1.8 on (P0 = 1e50: not finite at step 1).
+  const bool kalman_rk4 = estimator.integrator == FilterIntegrator::PaperCodeRk4 &&
+                          estimator.time == FilterTime::Continuous &&
+                          (estimator.kalman_update == KalmanUpdate::Held ||
+                           estimator.msif_covariance == MsifCovariance::Kalman);
+  if (!kalman_rk4) return;
+  const Mat Rc = estimator.measurement_density == MeasurementDensity::RTimesDt ? Mat(noise.R * dt) : noise.R;
+  const Mat S = model.C.transpose() * Rc.inverse() * model.C;
+  const double z = dt * spectral_norm_of_symmetric(S) * spectral_norm_of_symmetric(P0);
+  if (z > kPaperRk4CovarianceLimit) {
+    std::ostringstream os;
+    os.precision(3);
+    os << "too large for estimator.integrator = \"paper-code-rk4\": dt |C^T Rc^-1 C| |P0| = " << z << " > "
+       << kPaperRk4CovarianceLimit
+       << ", where the published code's RK4 step of the Riccati equation loses the covariance (negative from about "
+          "1.8); use estimator.integrator = \"exact\" or a smaller P0";
+    throw InvalidArgument("simulation.P0", os.str());
+  }
+}
 
 void Scenario::validate() const {
   const long nx = model.nx(), nu = model.nu(), nz = model.nz();
@@ -39,6 +70,7 @@ void Scenario::validate() const {
   Eigen::SelfAdjointEigenSolver<Mat> esr(noise.R);
   if (esr.eigenvalues().minCoeff() <= 0) throw InvalidArgument("noise.R", "must be positive definite");
   require_symmetric_psd(noise.R, "noise.R");
+  check_paper_rk4_covariance();
   for (const auto& o : noise.outliers) {
     if (!std::isfinite(o.t) || o.t < 0 || o.t > dt * steps) throw InvalidArgument("faults.outliers.t", "must lie within the run");
     if (!std::isfinite(o.factor) || o.factor <= 0) throw InvalidArgument("faults.outliers.factor", "must be positive");

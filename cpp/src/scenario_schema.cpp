@@ -124,14 +124,19 @@ std::vector<FieldInfo> make_fields() {
            "averaged errors use t >= t_avg"),
       required("simulation", "x0", T::Vector, "true initial state", "nx"),
       field("simulation", "xhat0", T::Vector, none, "initial estimate (and encoded initial rates)", "nx", "x0"),
-      required("simulation", "P0", T::Matrix, "initial estimator covariance", "nx x nx"),
+      required("simulation", "P0", T::Matrix,
+               "initial estimator covariance: any symmetric PSD matrix (1e-12 to 1e50 tried); with "
+               "`estimator.integrator = \"paper-code-rk4\"` refused beyond dt \\|C^T Rc^-1 C\\| \\|P0\\| = 1, "
+               "where the published code's RK4 Riccati step loses the covariance",
+               "nx x nx"),
       real("simulation", "divergence_limit", 1e8, [](Scenario& s) -> double& { return s.divergence_limit; },
            "a run stops with `SimulationDiverged` when any \\|x\\| exceeds this times max(1, \\|x0\\|)"),
       required("noise", "Q", T::Matrix, "process noise spectral density (state^2/s)", "nx x nx"),
       required("noise", "R", T::Matrix, "sensor noise covariance of one sample", "nz x nz"),
       choice("noise", "process", kProcessNames, [](Scenario& s) -> ProcessNoiseModel& { return s.noise.process; },
-             "`zoh`: exact discretisation of the density; `paper-code-rk4`: RK4 with a draw per stage "
-             "(published code)"),
+             "the truth's integrator and noise. `zoh`: exact discretisation (matrix exponential for A and B, Van "
+             "Loan for the density, by doubling beyond \\|A dt\\|_1 = 1), so stiff stable plants run at any dt; "
+             "`paper-code-rk4`: RK4 with a draw per stage (published code; the paper-code presets keep it)"),
       required("controller", "Qc", T::Matrix, "LQR state weight", "nx x nx"),
       required("controller", "Rc", T::Matrix, "LQR input weight", "nu x nu"),
       field("controller", "u_max", T::Vector, none, "per-input limit of the applied control (> 0), every method",

@@ -97,6 +97,9 @@ struct TruthConfig {
   bool j2 = false;               // Earth's J2 about the inertial z axis
 };
 
+// Beyond this dt |C^T Rc^-1 C| |P0| the paper-code RK4 Riccati step is refused (validate()).
+inline constexpr double kPaperRk4CovarianceLimit = 1.0;
+
 struct Scenario {
   std::string name = "custom";
   LinearModel model;
@@ -117,6 +120,9 @@ struct Scenario {
 
   // Throws InvalidArgument naming the first bad parameter.
   void validate() const;
+  // simulation.P0 against the published code's RK4 Riccati step (when a method takes it):
+  // refused beyond dt |C^T Rc^-1 C| |P0| = kPaperRk4CovarianceLimit.
+  void check_paper_rk4_covariance() const;
   Vec reference(long k) const;  // x_ref[:, k] or zeros
   // The one time-to-step rule: the nearest step, halves away from zero (std::lround).
   long step_of(double t) const;
