@@ -255,9 +255,10 @@ def test_two_concurrent_reproduce_runs_never_mix_their_outputs(tmp_path):
     assert second.returncode == 5 and f"(pid {slow.pid}, started" in second.stderr, second.stderr
     import csv
 
-    seeds = {int(r["seed"]) for r in csv.DictReader((out / "nominal.csv").open())}
-    assert seeds == {0, 1, 2}
-    assert "seeds 0-2" in (out / "report.md").read_text() or "3 seeds" in (out / "report.md").read_text()
+    with (out / "nominal.csv").open() as f:
+        seeds = {int(r["seed"]) for r in csv.DictReader(f)}
+    assert seeds == {0, 1, 2}  # the first run's CSV, and its report says the same
+    assert "**3 seeds** (0..2)" in (out / "report.md").read_text()
 
 
 def test_the_lock_of_a_dead_process_is_taken_over(tmp_path):
@@ -310,7 +311,7 @@ def test_sigterm_of_reproduce_leaks_no_semaphores(tmp_path):
 @pytest.fixture
 def lonely_scheduler():
     distributed = pytest.importorskip("distributed")
-    cluster = distributed.LocalCluster(n_workers=0, processes=False, host="127.0.0.1", scheduler_port=0,
+    cluster = distributed.LocalCluster(n_workers=0, processes=True, host="127.0.0.1", scheduler_port=0,
                                        dashboard_address=":0")
     try:
         yield cluster
@@ -335,22 +336,28 @@ def test_a_dask_sweep_without_workers_stops_with_one_line(tmp_path, lonely_sched
 
 def test_a_dask_sweep_whose_workers_all_die_says_so_within_30_s(tmp_path):
     distributed = pytest.importorskip("distributed")
-    out = tmp_path / "rep"
+    from snnctrl.reproduce import dask_pool
+    from snnctrl.reproduce.executor import execute
+
     cluster = distributed.LocalCluster(n_workers=1, processes=True, threads_per_worker=1, host="127.0.0.1",
                                        scheduler_port=0, dashboard_address=":0")
+    specs = [dict(s, test={"sleep": 0.3}) for s in _small_specs()] * 1
+    specs += [{"preset": "workbench", "overrides": {}, "method": "lqr-msif", "seed": s, "test": {"sleep": 0.3}}
+              for s in range(20)]
+    gone = []
+
+    def after_first(key, spec, result):
+        if not gone:
+            cluster.scale(0)  # every worker gone, the queue still full
+            gone.append(time.monotonic())
+
     try:
-        p = subprocess.Popen(_reproduce_cmd(out, "200", "0", ("--dask", cluster.scheduler_address)),
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        runs = out / "runs"
-        deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and not (runs.is_dir() and any(runs.glob("*.json"))):
-            time.sleep(0.05)
-        cluster.scale(0)  # every worker gone
-        t0 = time.monotonic()
-        _, err = p.communicate(timeout=60)
-        assert time.monotonic() - t0 < 30, err
-        lines = err.strip().splitlines()
-        assert p.returncode == 2 and len(lines) == 1 and "Traceback" not in err, err
-        assert "the scheduler has had no worker for 20 s" in lines[0] and "runs unfinished" in lines[0]
+        with pytest.raises(dask_pool.NoWorkers) as info:
+            execute(specs, tmp_path, dask_address=cluster.scheduler_address, on_result=after_first)
+        waited = time.monotonic() - gone[0]
+        assert waited < 30, waited
+        msg = str(info.value)
+        assert "the scheduler has had no worker for 20 s" in msg and "runs unfinished" in msg and "\n" not in msg
+        assert any((tmp_path / "runs").glob("*.json"))  # the finished run is cached
     finally:
         cluster.close()
