@@ -49,6 +49,11 @@ const char* estimator_divergence(const Controller& c, const Vec& z, const Vec& x
   if ((*index = non_finite(z)) >= 0) return "measurement z is not finite";
   if ((*index = non_finite(xhat)) >= 0) return "estimate is not finite";
   if ((*index = non_finite(p_diag)) >= 0) return "estimator covariance P is not finite";
+  for (long i = 0; i < p_diag.size(); ++i)  // a covariance is PSD: a negative variance is a lost filter
+    if (p_diag(i) < 0) {
+      *index = i;
+      return "estimator covariance P has a negative variance (lost positive semidefiniteness)";
+    }
   if (const SpikeCodingNetwork* net = c.network())
     if ((*index = net->first_non_finite_voltage()) >= 0) return "a network voltage is not finite (index: the neuron)";
   *index = 0;

@@ -165,6 +165,21 @@ TEST(Divergence, ANonFiniteMeasurementOrEstimateIsDivergenceForEveryMethod) {
   }
 }
 
+TEST(Divergence, ANegativeVarianceIsDivergence) {
+  const Scenario s = fixtures::workbench(50, 40);
+  auto c = make_controller(s, "lqg", 0);
+  long where = -1;
+  const Vec z = Vec::Zero(1), xhat = Vec::Zero(2);
+  Vec p_diag(2);
+  p_diag << 0.1, 0.0;
+  EXPECT_EQ(estimator_divergence(*c, z, xhat, p_diag, &where), nullptr);  // zero is a variance
+  p_diag(1) = -1e-300;
+  const char* why = estimator_divergence(*c, z, xhat, p_diag, &where);
+  ASSERT_NE(why, nullptr);
+  EXPECT_EQ(std::string(why), "estimator covariance P has a negative variance (lost positive semidefiniteness)");
+  EXPECT_EQ(where, 1);
+}
+
 TEST(Memory, ARunThatCannotFitIsRefusedWithTheEstimate) {
   Scenario s = fixtures::workbench(1000, 40);
   EXPECT_GT(run_memory_bytes(s), 8.0 * 1000 * 10);

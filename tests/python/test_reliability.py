@@ -90,13 +90,26 @@ def test_the_text_form_refuses_what_it_did_not_write():
 
 @pytest.mark.parametrize("method", snnctrl.methods())
 def test_non_finite_estimator_is_divergence_for_every_method(method):
-    # the case: the paper-code workbench with the density "R*dt" blows up P; before,
-    # three of the five methods "succeeded" with NaN/Inf covariances and a silent network
-    sc = wb("workbench-paper-code", **{"estimator.measurement_density": "R*dt", "simulation.t_final": 2.0,
-                                       "simulation.t_avg": 0.0})
+    # the first issue's case: the paper-code workbench with the density "R*dt" blew up P (three
+    # of the five methods "succeeded" with NaN/Inf covariances and a silent network). Its RK4
+    # Riccati step cannot take that P0 (dt |S| |P0| = 20): refused before any run now.
+    with pytest.raises(ScenarioError, match=r"simulation\.P0: too large for estimator\.integrator"):
+        wb("workbench-paper-code", **{"estimator.measurement_density": "R*dt"})
+    # A covariance that overflows in the run (a process noise density of 1e200) still diverges.
+    sc = wb("workbench-paper-code", **{"noise.Q": [[1e200, 0], [0, 1e200]], "simulation.divergence_limit": 1e300,
+                                       "simulation.t_final": 2.0, "simulation.t_avg": 0.0})
     with pytest.raises(SimulationDiverged, match=r"step \d+, state \d+: estimator covariance P is not finite") as info:
         snnctrl.simulate(sc, method, seed=0)
     assert 0 < info.value.step < 10
+
+
+def test_a_lost_covariance_of_a_stiff_kalman_bucy_flow_is_divergence():
+    # A stiff plant's Kalman-Bucy flow (the spiking Kalman filter's rate gain) loses P at
+    # step 1 (a negative variance, or an overflow): named, never recorded as a finite run.
+    sc = wb(**{"model.kind": "custom", "model.A": [[-1.3e5, 0.0], [0.0, -0.01]], "model.B": [[1.0], [1.0]],
+               "model.C": [[1.0, 1.0]], "simulation.P0": [[3.24e-3, -6.2e-6], [-6.2e-6, 1.81e-2]]})
+    with pytest.raises(SimulationDiverged, match="step 1, .*estimator covariance P (has a negative variance|is not finite)"):
+        snnctrl.simulate(sc, "snn-kf+lqr", seed=11)
 
 
 def test_infinite_measurement_is_divergence():

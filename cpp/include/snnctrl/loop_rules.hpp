@@ -17,8 +17,9 @@ double divergence_bound(const Scenario& s);
 const char* state_divergence(double xi, double bound);
 
 // Why the estimator counts as diverged: the measurement z, the estimate, the diagonal
-// of its covariance or (spiking methods) a neuron's voltage is not finite; null when all
-// are finite, else *index is the element. Every method, engine and FMU alike.
+// of its covariance or (spiking methods) a neuron's voltage is not finite, or a variance
+// is negative; null when none is, else *index is the element. Every method, engine and
+// FMU alike.
 const char* estimator_divergence(const Controller& c, const Vec& z, long* index);
 // The same with c.estimate() and c.covariance_diagonal() at hand (the engine records them).
 const char* estimator_divergence(const Controller& c, const Vec& z, const Vec& xhat, const Vec& p_diag, long* index);
