@@ -15,6 +15,7 @@ import time
 import pytest
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "fmu"))  # fmu_cosim, state_fuzz
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "python"))  # write_failures
 
 from fmu_helpers import short_scenario  # noqa: E402
 from snnctrl.fmu_export import export_fmu  # noqa: E402

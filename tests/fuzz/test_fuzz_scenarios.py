@@ -5,7 +5,7 @@ other exception is a failure. An accepted scenario is run briefly: it finishes w
 finite records or stops with SimulationDiverged. A scenario text (what an FMU carries)
 is either refused or is exactly the text the writer writes for what it read: the parser
 accepts nothing it did not write. Names and descriptions of any printable text survive
-the text form (hypothesis).
+the text form (hypothesis). Extreme but valid numbers: test_fuzz_extreme.py.
 """
 
 import copy
@@ -89,19 +89,27 @@ def test_fuzz_scenario_dicts(budget):
         budget.count("accepted")
         if sc.steps * max(sc.N, 1) > 2e6:
             continue  # valid but long: the budget is for many cases, not long runs
-        method = rng.choice(snnctrl.methods())
-        try:
-            short = sc.with_overrides({"simulation.t_final": sc.dt * min(sc.steps, 200), "simulation.t_avg": 0.0})
-            r = snnctrl.simulate(short, method, seed=SEED)
-        except SimulationDiverged:
-            budget.count("ran: diverged")
-            continue
-        except ValueError as exc:  # a method that cannot run this scenario says so
-            assert ":" in str(exc)
-            budget.count("ran: refused (the method or the shortened run)")
-            continue
-        assert np.all(np.isfinite(r.x)) and np.all(np.isfinite(r.x_hat)) and np.all(np.isfinite(r.P_diag))
-        budget.count("ran: finite")
+        r = run_briefly(budget, sc, rng.choice(snnctrl.methods()))
+        if r is not None:
+            budget.count("ran: finite")
+
+
+def run_briefly(budget, sc, method):
+    """Run ``sc`` for at most 200 steps: its result with finite records, or None (counted) when
+    it diverged (never in the truth) or the method refused it with a message."""
+    try:
+        short = sc.with_overrides({"simulation.t_final": sc.dt * min(sc.steps, 200), "simulation.t_avg": 0.0})
+        r = snnctrl.simulate(short, method, seed=SEED)
+    except SimulationDiverged as exc:
+        assert "true state" not in str(exc) or sc.config["model"].get("kind") != "custom", exc
+        budget.count("ran: diverged")
+        return None
+    except ValueError as exc:  # a method that cannot run this scenario says so
+        assert ":" in str(exc)
+        budget.count("ran: refused (the method or the shortened run)")
+        return None
+    assert np.all(np.isfinite(r.x)) and np.all(np.isfinite(r.x_hat)) and np.all(np.isfinite(r.P_diag))
+    return r
 
 
 def mutated_text(rng, text):
