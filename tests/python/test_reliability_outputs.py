@@ -23,6 +23,7 @@ import pytest
 import snnctrl
 from snnctrl import files
 from snnctrl.files import OutputError, atomic_write
+from write_failures import FailingFile
 
 def cli(*args, cwd=None, timeout=300, env=None):
     return subprocess.run([sys.executable, "-m", "snnctrl", *args], capture_output=True, text=True,
@@ -53,30 +54,6 @@ def one_output_error(p, *needles):
 
 
 # ------------------------------------------------------------------ the atomic writer
-class _FailingFile:
-    """A file object whose writes fail with ``err`` once ``budget`` bytes are written."""
-
-    def __init__(self, f, budget, err):
-        self._f, self._left, self._err = f, budget, err
-
-    def write(self, data):
-        if len(data) > self._left:
-            self._f.write(data[:self._left])
-            self._left = 0
-            raise OSError(self._err, os.strerror(self._err))
-        self._left -= len(data)
-        return self._f.write(data)
-
-    def __getattr__(self, name):
-        return getattr(self._f, name)
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return self._f.__exit__(*exc)
-
-
 def fail_writes_to(monkeypatch, suffix, budget=100, err=errno.ENOSPC):
     """Writes to temporary files of outputs ending in ``suffix`` fail after ``budget`` bytes."""
     real = os.fdopen
@@ -84,7 +61,7 @@ def fail_writes_to(monkeypatch, suffix, budget=100, err=errno.ENOSPC):
     def fdopen(fd, *args, **kwargs):
         f = real(fd, *args, **kwargs)
         target = os.readlink(f"/proc/self/fd/{fd}")
-        return _FailingFile(f, budget, err) if target.endswith(".tmp") and f"{suffix}." in target else f
+        return FailingFile(f, budget, err) if target.endswith(".tmp") and f"{suffix}." in target else f
 
     monkeypatch.setattr(files.os, "fdopen", fdopen)
 
