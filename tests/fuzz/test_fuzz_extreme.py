@@ -15,7 +15,7 @@ import numpy as np
 import snnctrl
 from conftest import SEED
 from snnctrl import ScenarioError
-from test_fuzz_scenarios import PRESETS, run_briefly
+from test_fuzz_scenarios import drawn_scenarios, run_briefly
 
 
 def extreme_config(rng, base):
@@ -44,14 +44,9 @@ def extreme_config(rng, base):
 
 def test_fuzz_extreme_p0_and_stiff_plants(budget):
     rng = random.Random(f"{SEED}-extreme")
-    bases = {p: snnctrl.load_scenario(p).config for p in PRESETS}
-    while budget.left():
-        preset = rng.choice(PRESETS)
-        cfg = extreme_config(rng, bases[preset])
-        try:
-            sc = snnctrl.Scenario(cfg)
-        except ScenarioError as exc:
-            assert str(exc).startswith("<dict>: simulation.P0: too large for estimator.integrator"), exc
+    for preset, cfg, sc in drawn_scenarios(budget, rng, extreme_config):
+        if isinstance(sc, ScenarioError):
+            assert str(sc).startswith("<dict>: simulation.P0: too large for estimator.integrator"), sc
             budget.count("refused: P0 beyond the paper-code RK4 step")
             continue
         method = rng.choice(snnctrl.methods())

@@ -74,16 +74,25 @@ def mutated_config(rng, base):
     return cfg
 
 
-def test_fuzz_scenario_dicts(budget):
-    rng = random.Random(f"{SEED}-dicts")
+def drawn_scenarios(budget, rng, make):
+    """``(preset, cfg, scenario)`` until the budget is spent: ``make(rng, preset config)`` loaded,
+    or the ``ScenarioError`` that refused it in place of the scenario."""
     bases = {p: snnctrl.load_scenario(p).config for p in PRESETS}
     while budget.left():
         preset = rng.choice(PRESETS)
-        cfg = mutated_config(rng, bases[preset])
+        cfg = make(rng, bases[preset])
         try:
             sc = snnctrl.Scenario(cfg)
         except ScenarioError as exc:
-            assert KEY.match(str(exc)), f"the error names no key: {exc}"
+            sc = exc
+        yield preset, cfg, sc
+
+
+def test_fuzz_scenario_dicts(budget):
+    rng = random.Random(f"{SEED}-dicts")
+    for _, _, sc in drawn_scenarios(budget, rng, mutated_config):
+        if isinstance(sc, ScenarioError):
+            assert KEY.match(str(sc)), f"the error names no key: {sc}"
             budget.count("refused")
             continue
         budget.count("accepted")
