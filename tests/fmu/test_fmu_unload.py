@@ -16,8 +16,6 @@ import textwrap
 
 import pytest
 
-from fmu_helpers import short_scenario  # noqa: F401 - the export fixture's horizons
-
 _CHILD = textwrap.dedent(r'''
     import json, os, shutil, sys, tempfile, zipfile
     import fmpy
