@@ -10,6 +10,7 @@ mappings of deleted copies and about 2 MB of RSS a run.
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -95,11 +96,13 @@ def test_the_fmu_libraries_hold_nothing_that_pins_them():
     # registration (__cxa_thread_atexit pins the library until the thread ends).
     from snnctrl.fmu_export import fmu_binary_dir
 
-    for fmi in (2, 3):
-        for kind in ("controller", "plant"):
-            lib = fmu_binary_dir() / f"fmi{fmi}" / f"snnctrl_{kind}.so"
-            syms = subprocess.run(["readelf", "-Ws", "--dyn-syms", str(lib)], capture_output=True, text=True)
-            if syms.returncode != 0:
-                pytest.skip("readelf is not available")
-            assert " UNIQUE " not in syms.stdout, f"{lib}: STB_GNU_UNIQUE symbols make dlclose a no-op"
-            assert "__cxa_thread_atexit" not in syms.stdout, f"{lib}: a thread_local with a destructor pins it"
+    if shutil.which("readelf") is None:
+        pytest.skip("readelf (binutils) is not installed")
+    libs = [fmu_binary_dir() / f"fmi{fmi}" / f"snnctrl_{kind}.so" for fmi in (2, 3) for kind in ("controller", "plant")]
+    libs = [lib for lib in libs if lib.is_file()]
+    assert libs, f"no FMU library in {fmu_binary_dir()}"
+    for lib in libs:
+        syms = subprocess.run(["readelf", "-Ws", "--dyn-syms", str(lib)], capture_output=True, text=True,
+                              check=True)
+        assert " UNIQUE " not in syms.stdout, f"{lib}: STB_GNU_UNIQUE symbols make dlclose a no-op"
+        assert "__cxa_thread_atexit" not in syms.stdout, f"{lib}: a thread_local with a destructor pins it"
