@@ -3,6 +3,8 @@
 #include <cmath>
 #include <complex>
 
+#include "snnctrl/balance.hpp"
+
 namespace snnctrl {
 
 LinearModel::LinearModel(Mat A_, Mat B_, Mat C_) : A(std::move(A_)), B(std::move(B_)), C(std::move(C_)) {
@@ -71,15 +73,21 @@ bool is_observable(const Mat& A, const Mat& C) {
 }
 
 namespace {
-// The PBH test: rank [lambda I - A, B] = n at every eigenvalue with Re lambda >= 0.
-bool pbh_stabilizable(const Mat& A, const Mat& B) {
+// The PBH test: rank [lambda I - A, B] = n at every eigenvalue that is not strictly
+// stable (Re lambda >= 0; |lambda| >= 1 when discrete). It runs on the balanced pair
+// (exact power-of-two scalings, the same ranks): the singular values of a pair in SI
+// units span decades that a relative rank tolerance would otherwise misread.
+bool pbh_stabilizable(const Mat& A_in, const Mat& B_in, bool discrete) {
   using CMat = Eigen::MatrixXcd;
-  if (A.rows() == 0) return true;  // no modes (callers reject empty models before this)
+  if (A_in.rows() == 0) return true;  // no modes (callers reject empty models before this)
+  const BalancedPair bp = balance_pair(A_in, B_in);
+  const Mat& A = bp.A;
+  const Mat& B = bp.B;
   Eigen::EigenSolver<Mat> es(A);
   const long n = A.rows();
   for (long i = 0; i < n; ++i) {
     const std::complex<double> lam = es.eigenvalues()(i);
-    if (lam.real() < -1e-12) continue;
+    if (discrete ? std::abs(lam) < 1 - 1e-12 : lam.real() < -1e-12) continue;
     CMat pbh(n, n + B.cols());
     pbh.leftCols(n) = lam * CMat::Identity(n, n) - A.cast<std::complex<double>>();
     pbh.rightCols(B.cols()) = B.cast<std::complex<double>>();
@@ -92,9 +100,8 @@ bool pbh_stabilizable(const Mat& A, const Mat& B) {
   }
   return true;
 }
-}  // namespace
 
-bool is_stabilizable(const Mat& A, const Mat& B) {
+bool memo_stabilizable(const Mat& A, const Mat& B, bool discrete) {
   // A run asks about the same pairs several times ((A, B) in Scenario::validate, again
   // when the controller validates the scenario it is built from, and in lqr; (A^T, C^T)
   // twice), and each answer costs an eigen-decomposition and a complex SVD per marginal
@@ -102,17 +109,22 @@ bool is_stabilizable(const Mat& A, const Mat& B) {
   // (exact matrix equality, so the answer is the one the test would give).
   struct Entry {
     Mat A, B;
-    bool stabilizable = false, used = false;
+    bool discrete = false, stabilizable = false, used = false;
   };
   thread_local Entry memo[2];
   thread_local int next = 0;
   for (const Entry& e : memo)
-    if (e.used && same_matrix(e.A, A) && same_matrix(e.B, B)) return e.stabilizable;
-  const bool answer = pbh_stabilizable(A, B);
-  memo[next] = Entry{A, B, answer, true};
+    if (e.used && e.discrete == discrete && same_matrix(e.A, A) && same_matrix(e.B, B)) return e.stabilizable;
+  const bool answer = pbh_stabilizable(A, B, discrete);
+  memo[next] = Entry{A, B, discrete, answer, true};
   next = 1 - next;
   return answer;
 }
+}  // namespace
+
+bool is_stabilizable(const Mat& A, const Mat& B) { return memo_stabilizable(A, B, false); }
+
+bool is_stabilizable_discrete(const Mat& A, const Mat& B) { return memo_stabilizable(A, B, true); }
 
 bool is_detectable(const Mat& A, const Mat& C) { return is_stabilizable(A.transpose(), C.transpose()); }
 

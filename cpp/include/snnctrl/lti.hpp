@@ -24,8 +24,11 @@ Mat pinv(const Mat& M);
 int controllability_rank(const Mat& A, const Mat& B);
 bool is_controllable(const Mat& A, const Mat& B);
 bool is_observable(const Mat& A, const Mat& C);
-// Every uncontrollable mode strictly stable (PBH test on the eigenvalues with Re >= 0).
+// Every uncontrollable mode strictly stable (PBH test on the eigenvalues with Re >= 0,
+// on the balanced pair: the answer does not depend on the state units).
 bool is_stabilizable(const Mat& A, const Mat& B);
+// The same for x[k+1] = A x[k] + B u[k]: every uncontrollable mode has |lambda| < 1.
+bool is_stabilizable_discrete(const Mat& A, const Mat& B);
 // Every unobservable mode strictly stable: (A^T, C^T) stabilisable.
 bool is_detectable(const Mat& A, const Mat& C);
 
