@@ -20,10 +20,22 @@ void bind_lti(py::module_& m) {
       },
       py::arg("A"), py::arg("B"), py::arg("Q"), py::arg("R"),
       "Continuous-time LQR: (K, S, E) with u = -K x, S the Riccati solution, E the closed-loop eigenvalues.");
+  m.def(
+      "dlqr",
+      [](const Mat& A, const Mat& B, const Mat& Q, const Mat& R) {
+        auto r = dlqr(A, B, Q, R);
+        return py::make_tuple(r.K, r.S, r.E);
+      },
+      py::arg("A"), py::arg("B"), py::arg("Q"), py::arg("R"),
+      "Discrete-time LQR: (K, S, E) with u[k] = -K x[k], S the Riccati solution, E the closed-loop eigenvalues.");
+  m.def("dare", &solve_dare, py::arg("A"), py::arg("B"), py::arg("Q"), py::arg("R"),
+        "Stabilising solution of the discrete algebraic Riccati equation.");
+  m.def("dare_residual", &dare_residual, py::arg("A"), py::arg("B"), py::arg("Q"), py::arg("R"), py::arg("S"),
+        "Frobenius norm of the discrete Riccati residual at S.");
   m.def("care", &solve_care, py::arg("A"), py::arg("B"), py::arg("Q"), py::arg("R"),
         "Stabilising solution of the continuous algebraic Riccati equation.");
   m.def("care_residual", &care_residual, py::arg("A"), py::arg("B"), py::arg("Q"), py::arg("R"), py::arg("S"),
-        "Largest absolute entry of the Riccati residual at S.");
+        "Frobenius norm of the continuous Riccati residual at S.");
   m.def("expm", &expm, py::arg("M"), "Matrix exponential.");
   m.def(
       "zoh",
@@ -40,6 +52,8 @@ void bind_lti(py::module_& m) {
   m.def("is_observable", &is_observable, py::arg("A"), py::arg("C"), "Rank test of observability.");
   m.def("is_stabilizable", &is_stabilizable, py::arg("A"), py::arg("B"),
         "PBH test: every uncontrollable mode is strictly stable.");
+  m.def("is_stabilizable_discrete", &is_stabilizable_discrete, py::arg("A"), py::arg("B"),
+        "PBH test, discrete time: every uncontrollable mode has |lambda| < 1.");
   m.def("mean_motion", &mean_motion, py::arg("mu"), py::arg("orbit_radius"), "Mean motion sqrt(mu / Ro^3) (rad/s).");
   m.def("msif_gain", &msif_gain, py::arg("C"), py::arg("P"), py::arg("R"), py::arg("delta"),
         py::arg("first_only") = false, "MSIF gain of Eq. (14) (first_only: the published case-2 bug).");

@@ -4,7 +4,7 @@ One C++/Eigen core (``snnctrl._core``) computes everything; this package convert
 numpy arrays and TOML scenarios for it, and adds the CLI, plots and reports.
 """
 
-from .api import decoders, lqr, method_info, methods, simulate
+from .api import decoders, dlqr, lqr, method_info, methods, simulate
 from .errors import ScenarioError, SimulationDiverged
 from .presets import load_scenario, preset_names, preset_text
 from .results import SimulationResult
@@ -15,6 +15,6 @@ from .systems import LinearSystem, clohessy_wiltshire, double_integrator, mean_m
 __version__ = "0.1.0"
 
 __all__ = [
-    "Controller", "LinearSystem", "Plant", "Scenario", "ScenarioError", "clohessy_wiltshire", "double_integrator", "mean_motion", "SimulationDiverged", "SimulationResult", "decoders", "load_scenario",
-    "lqr", "method_info", "methods", "preset_names", "preset_text", "simulate", "__version__",
+    "Controller", "LinearSystem", "Plant", "Scenario", "ScenarioError", "clohessy_wiltshire", "double_integrator", "mean_motion", "SimulationDiverged", "SimulationResult", "decoders",
+    "dlqr", "load_scenario", "lqr", "method_info", "methods", "preset_names", "preset_text", "simulate", "__version__",
 ]

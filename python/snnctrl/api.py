@@ -33,7 +33,10 @@ def lqr(A, B, Q, R):
     Raises
     ------
     ValueError
-        On shape mismatch, NaN/Inf, an indefinite R or an unstabilisable (A, B).
+        On shape mismatch, NaN/Inf, an indefinite R, an unstabilisable (A, B), or a
+        mode of A on the imaginary axis that Q does not weight (no stabilising
+        solution); the message names the parameter. Whether a problem is solved does
+        not depend on the units of the states (docs/theory.md section 5).
     """
     A = _core.square_matrix(A, "A")
     n = A.shape[0]
@@ -41,6 +44,49 @@ def lqr(A, B, Q, R):
     if B.shape[0] != n:
         raise ValueError(f"B: expected {n} rows, got {B.shape[0]}")
     K, S, E = _core.lqr(A, B, _core.square_matrix(Q, "Q", n), _core.square_matrix(R, "R", B.shape[1]))
+    return np.asarray(K), np.asarray(S), np.asarray(E)
+
+
+def dlqr(A, B, Q, R):
+    """Discrete-time linear quadratic regulator (python-control's ``dlqr`` convention).
+
+    Minimises ``sum_k x[k]^T Q x[k] + u[k]^T R u[k]`` for ``x[k+1] = A x[k] + B u[k]``
+    with ``u[k] = -K x[k]``. Like :func:`lqr`, whether a problem is solved does not
+    depend on the units of the states (docs/theory.md section 5).
+
+    Parameters
+    ----------
+    A : array_like, shape (n, n)
+        Discrete-time system matrix.
+    B : array_like, shape (n, m)
+        Input matrix; a flat list is one column (one row when n = 1), the core's rule.
+    Q : array_like, shape (n, n)
+        State weight (symmetric positive semidefinite).
+    R : array_like, shape (m, m)
+        Input weight (symmetric positive definite).
+
+    Returns
+    -------
+    K : numpy.ndarray, shape (m, n)
+        Gain ``(R + B^T S B)^-1 B^T S A`` of ``u[k] = -K x[k]``.
+    S : numpy.ndarray, shape (n, n)
+        Stabilising solution of the discrete algebraic Riccati equation.
+    E : numpy.ndarray, shape (n,)
+        Closed-loop eigenvalues (of ``A - B K``), inside the unit circle.
+
+    Raises
+    ------
+    ValueError
+        On shape mismatch, NaN/Inf, an indefinite R, an unstabilisable (A, B), or a
+        mode of A on the unit circle that Q does not weight (no stabilising solution);
+        the message names the parameter.
+    """
+    A = _core.square_matrix(A, "A")
+    n = A.shape[0]
+    B = _core.input_matrix(B, "B", n)
+    if B.shape[0] != n:
+        raise ValueError(f"B: expected {n} rows, got {B.shape[0]}")
+    K, S, E = _core.dlqr(A, B, _core.square_matrix(Q, "Q", n), _core.square_matrix(R, "R", B.shape[1]))
     return np.asarray(K), np.asarray(S), np.asarray(E)
 
 
