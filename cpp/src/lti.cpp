@@ -18,19 +18,24 @@ LinearModel::LinearModel(Mat A_, Mat B_, Mat C_) : A(std::move(A_)), B(std::move
   require_finite(C, "C");
 }
 
-Mat expm(const Mat& M) {
-  require_finite(M, "expm argument");
+namespace {
+constexpr double kTheta13 = 5.371920351148152;
+
+// Squarings of scaling and squaring for M (its infinity norm against theta_13).
+int squarings(const Mat& M) {
+  const double norm = M.cwiseAbs().rowwise().sum().maxCoeff();  // 1-norm of M^T, same bound
+  if (!std::isfinite(norm)) throw InvalidArgument("expm argument", "its norm overflows a double");
+  if (norm > kTheta13) return std::max(0, static_cast<int>(std::ceil(std::log2(norm / kTheta13))));
+  return 0;
+}
+
+Mat pade13_squared(const Mat& M, int s) {
   static const double b[] = {64764752532480000.0, 32382376266240000.0, 7771770303897600.0,
                              1187353796428800.0,  129060195264000.0,   10559470521600.0,
                              670442572800.0,      33522128640.0,       1323241920.0,
                              40840800.0,          960960.0,            16380.0,
                              182.0,               1.0};
   const long n = M.rows();
-  const double norm = M.cwiseAbs().rowwise().sum().maxCoeff();  // 1-norm of M^T, same bound
-  int s = 0;
-  const double theta13 = 5.371920351148152;
-  if (!std::isfinite(norm)) throw InvalidArgument("expm argument", "its norm overflows a double");
-  if (norm > theta13) s = std::max(0, static_cast<int>(std::ceil(std::log2(norm / theta13))));
   const Mat A = M / std::ldexp(1.0, s);
   const Mat I = Mat::Identity(n, n);
   const Mat A2 = A * A, A4 = A2 * A2, A6 = A4 * A2;
@@ -39,6 +44,24 @@ Mat expm(const Mat& M) {
   Mat R = (V - U).partialPivLu().solve(V + U);
   for (int k = 0; k < s; ++k) R = R * R;
   return R;
+}
+}  // namespace
+
+Mat expm(const Mat& M) {
+  require_finite(M, "expm argument");
+  const int s = squarings(M);
+  // A model in badly scaled state units (x' = T x, T spanning decades) has a norm its
+  // balanced form D^-1 M D (powers of two, exact) does not: each extra squaring costs the
+  // small entries their accuracy. The balanced form is used only when it needs fewer
+  // squarings, so a matrix that needs none keeps today's arithmetic.
+  if (s > 0) {
+    const Mat Z = Mat::Zero(M.rows(), M.cols());
+    const Vec d = riccati_balance(M, Z, Z);
+    const Mat Mb = d.cwiseInverse().asDiagonal() * M * d.asDiagonal();
+    const int sb = squarings(Mb);
+    if (sb < s) return d.asDiagonal() * pade13_squared(Mb, sb) * d.cwiseInverse().asDiagonal();
+  }
+  return pade13_squared(M, s);
 }
 
 namespace {
