@@ -11,10 +11,11 @@ from .results import SimulationResult
 from .scenario import Scenario
 from .stepwise import Controller, Plant
 from .systems import LinearSystem, clohessy_wiltshire, double_integrator, mean_motion
+from .units import change_state_units
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "Controller", "LinearSystem", "Plant", "Scenario", "ScenarioError", "clohessy_wiltshire", "double_integrator", "mean_motion", "SimulationDiverged", "SimulationResult", "decoders",
+    "Controller", "LinearSystem", "Plant", "Scenario", "ScenarioError", "clohessy_wiltshire", "double_integrator", "mean_motion", "SimulationDiverged", "SimulationResult", "change_state_units", "decoders",
     "dlqr", "load_scenario", "lqr", "method_info", "methods", "preset_names", "preset_text", "simulate", "__version__",
 ]

@@ -46,12 +46,12 @@ def flexible_spacecraft():
 
 def dc_motor_si():
     """A small DC servo in SI with an armature-current state: [angle rad, rate rad/s, current A]."""
-    J, b, kt, L, Ra = 1e-5, 1e-6, 0.05, 1e-4, 1.0
+    J, b, kt, L, Ra = 1e-5, 1e-6, 0.05, 1e-2, 1.0
     A = [[0, 1, 0], [0, -b / J, kt / J], [0, -kt / L, -Ra / L]]
     B = [[0], [0], [1 / L]]
     C = [[1, 0, 0], [0, 0, 1]]
     return _scenario(A, B, C, dt=1e-3, t_final=0.3, x0=[0.1, 0, 0], P0=[1e-6, 1e-2, 1e-4],
-                     Q=[0, 1e2, 1e-2], R=[1e-10, 1e-4], Qc=[1e4, 1.0, 1e-2], Rc=[1.0], name="dc-motor-si")
+                     Q=[0, 1e2, 1e-2], R=[1e-10, 1e-4], Qc=[1e4, 1e-2, 1e-2], Rc=[10.0], name="dc-motor-si")
 
 
 PLANTS = {"pneumatic": pneumatic_cylinder, "spacecraft": flexible_spacecraft, "dc_motor_si": dc_motor_si}
