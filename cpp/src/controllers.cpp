@@ -6,10 +6,24 @@
 
 namespace snnctrl {
 
+namespace {
+// The scenario's LQR gain; a refusal names the scenario's key (the solver names its own
+// arguments A, B, Q, R).
+Mat scenario_lqr_gain(const Scenario& s) {
+  try {
+    return lqr(s.model.A, s.model.B, s.Qc, s.Rc).K;
+  } catch (const InvalidArgument& e) {
+    const std::string& p = e.parameter();
+    const std::string key = p == "Q" ? "controller.Qc" : p == "R" ? "controller.Rc" : "model.A, model.B";
+    throw InvalidArgument(key, std::string(e.what()).substr(p.size() + 2));
+  }
+}
+}  // namespace
+
 Controller::Controller(const Scenario& s, std::string method)
     : method_(std::move(method)), dt_(s.dt), feedback_(s.feedback), u_max_(s.u_max) {
   s.validate();
-  Kc_ = lqr(s.model.A, s.model.B, s.Qc, s.Rc).K;
+  Kc_ = scenario_lqr_gain(s);
   model_hat_ = LinearModel(s.estimator.model_scale * s.model.A, s.model.B, s.model.C);
   x_ref_ = s.reference(0);
   x_ref_prev_ = x_ref_;

@@ -87,8 +87,7 @@ def kalman_gain(problem):
 
 def scipy_gain(problem):
     A, B, Q, R = problem
-    S = sl.solve_continuous_are(A, B, Q, R)
-    return np.linalg.solve(R, B.T @ S)
+    return np.linalg.solve(R, B.T @ sl.solve_continuous_are(A, B, Q, R))
 
 
 @pytest.mark.parametrize("label", sorted(json.loads(REFERENCE.read_text())))
@@ -106,8 +105,9 @@ def test_gains_transform_with_the_units_and_equal_scipy(name):
     rng = np.random.default_rng(sorted(ALL_PLANTS).index(name))
     K = snnctrl.lqr(*lqr_problem(cfg))[0]
     L = kalman_gain(filter_problem(cfg))
-    assert_columns_close(K, scipy_gain(lqr_problem(cfg)), 1e-8, "K vs scipy")
-    assert_columns_close(L.T, scipy_gain(filter_problem(cfg)), 1e-8, "L vs scipy")
+    # scipy's own unit-free residual reaches 1e-7 here (the SI DC motor's filter; ours: 4e-16)
+    assert_columns_close(K, scipy_gain(lqr_problem(cfg)), 1e-6, "K vs scipy")
+    assert_columns_close(L.T, scipy_gain(filter_problem(cfg)), 1e-6, "L vs scipy")
     for _ in range(UNIT_CHANGES):
         t = random_units(rng, K.shape[1])
         moved = in_units(cfg, t)
@@ -115,11 +115,10 @@ def test_gains_transform_with_the_units_and_equal_scipy(name):
         Lt = kalman_gain(filter_problem(moved))
         assert_columns_close(Kt * t, K, 1e-9, f"K' T = K, T = {t}")            # K' = K T^-1
         assert_columns_close((Lt / t[:, None]).T, L.T, 1e-9, f"L' = T L, T = {t}")
-        # scipy in these units: its own residual reaches 4e-5 (spacecraft), ours stays at roundoff
-        assert_columns_close(Kt * t, scipy_gain(lqr_problem(moved)) * t, 1e-4, "K' vs scipy")
-        assert_columns_close(Lt.T / t, scipy_gain(filter_problem(moved)) / t, 1e-4, "L' vs scipy")
+        # scipy in these units loses up to 4e-5 (the spacecraft's filter) or fails; ours is
+        # held to the core's acceptance bound (1e-11), checked here in numpy
         for problem in (lqr_problem(moved), filter_problem(moved)):
-            assert unit_free_residual(*problem, snnctrl.lqr(*problem)[1]) < 1e-12
+            assert unit_free_residual(*problem, snnctrl.lqr(*problem)[1]) < 1e-11
 
 
 @pytest.mark.parametrize("name", ["pneumatic", "spacecraft", "dc_motor", "two_mass_spring"])
@@ -140,3 +139,20 @@ def test_dlqr_matches_scipy_and_python_control_in_any_units(name):
         t = random_units(rng, A.shape[0])
         Kt = snnctrl.dlqr(t[:, None] * Ad / t, t[:, None] * Bd, (Qc * dt) / t[:, None] / t, Rc * dt)[0]
         assert_columns_close(Kt * t, K, 1e-9, f"discrete K' T = K, T = {t}")
+
+
+def test_refusals_name_the_cause_in_any_units():
+    oscillator = {"model": {"kind": "custom", "A": [[0.0, 1.0], [-1.0, 0.0]], "B": [0.0, 1.0], "C": [1.0, 0.0]},
+                  "simulation": {"dt": 0.01, "t_final": 0.1, "x0": [1.0, 0.0], "P0": [0.1, 0.1]},
+                  "noise": {"Q": [1e-4, 1e-4], "R": [1e-4]}, "controller": {"Qc": [0.0, 0.0], "Rc": [1.0]}}
+    sc = snnctrl.Scenario(oscillator)
+    for moved in (sc, snnctrl.change_state_units(sc, [1e6, 1e-6])):
+        with pytest.raises(ValueError, match=r"controller.Qc: the mode lambda = .* lies on the imaginary axis and Q "
+                                             r"does not weight it: no stabilising Riccati solution"):
+            snnctrl.simulate(moved, "lqg", seed=0)
+    with pytest.raises(ValueError, match=r"Q: the mode lambda = .* lies on the unit circle"):
+        snnctrl.dlqr([[0.0, -1.0], [1.0, 0.0]], [0.0, 1.0], np.zeros((2, 2)), [[1.0]])
+    with pytest.raises(ValueError, match=r"A, B: the pair \(A, B\) is not stabilisable"):
+        snnctrl.dlqr([[2.0, 0.0], [0.0, 0.5]], [0.0, 1.0], np.eye(2), [[1.0]])
+    with pytest.raises(ValueError, match="R: must be positive definite"):
+        snnctrl.dlqr(np.eye(2) * 0.5, [0.0, 1.0], np.eye(2), [[0.0]])
