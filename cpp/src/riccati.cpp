@@ -201,19 +201,30 @@ Scaled scale_problem(const Mat& A, const Mat& G, const Mat& Q, bool continuous) 
   return s;
 }
 
-// Newton (Kleinman) refinement on G: Acl^T X + X Acl + Q + S G S = 0, Acl = A - G S.
-Mat kleinman_refine(const Mat& A, const Mat& G, const Mat& Q, Mat S) {
-  if (A.rows() > 40) return S;  // Kronecker Lyapunov: small n only
-  double best = care_relative_residual(A, G, Q, S);
+// Newton steps while they lower the residual (their solves are Kronecker: small n only).
+template <class Step, class Residual>
+Mat newton_refine(Mat S, const Step& step, const Residual& residual) {
+  if (S.rows() > 40) return S;
+  double best = residual(S);
   for (int k = 0; k < 4 && best > 1e-15; ++k) {
-    const Mat Acl = A - G * S;
-    const Mat X = symmetric_part(solve_lyapunov(Acl.transpose(), Q + S * G * S));
-    const double r = X.allFinite() ? care_relative_residual(A, G, Q, X) : INFINITY;
+    const Mat X = step(S);
+    const double r = X.allFinite() ? residual(X) : INFINITY;
     if (!(r < best)) break;
     S = X;
     best = r;
   }
   return S;
+}
+
+// Newton (Kleinman) on G: Acl^T X + X Acl + Q + S G S = 0, Acl = A - G S.
+Mat kleinman_refine(const Mat& A, const Mat& G, const Mat& Q, const Mat& S) {
+  return newton_refine(
+      S,
+      [&](const Mat& Sk) {
+        const Mat Acl = A - G * Sk;
+        return symmetric_part(solve_lyapunov(Acl.transpose(), Q + Sk * G * Sk));
+      },
+      [&](const Mat& Sk) { return care_relative_residual(A, G, Q, Sk); });
 }
 
 std::optional<Mat> care_scaled(const Mat& A, const Mat& G, const Mat& Q) {
@@ -309,21 +320,17 @@ Mat solve_stein(const Mat& M, const Mat& Q) {
   return symmetric_part(Eigen::Map<Mat>(x.data(), n, n));
 }
 
-// Newton (Hewer) refinement: X = Acl^T X Acl + Q + S G_cl S with the closed loop at S.
-Mat hewer_refine(const Mat& A, const Mat& G, const Mat& Q, Mat S) {
-  if (A.rows() > 40) return S;
-  const long n = A.rows();
-  double best = dare_relative_residual(A, G, Q, S);
-  for (int k = 0; k < 4 && best > 1e-15; ++k) {
-    // With G = B R^-1 B^T: Acl = (I + G S)^-1 A and K^T R K = Acl^T S G S Acl.
-    const Mat Acl = (Mat::Identity(n, n) + G * S).partialPivLu().solve(A);
-    const Mat X = solve_stein(Acl.transpose(), Q + Acl.transpose() * S * G * S * Acl);
-    const double r = X.allFinite() ? dare_relative_residual(A, G, Q, X) : INFINITY;
-    if (!(r < best)) break;
-    S = X;
-    best = r;
-  }
-  return S;
+// Newton (Hewer): X = Acl^T X Acl + Q + K^T R K at the closed loop of S; with
+// G = B R^-1 B^T, Acl = (I + G S)^-1 A and K^T R K = Acl^T S G S Acl.
+Mat hewer_refine(const Mat& A, const Mat& G, const Mat& Q, const Mat& S) {
+  const Mat I = Mat::Identity(A.rows(), A.cols());
+  return newton_refine(
+      S,
+      [&](const Mat& Sk) {
+        const Mat Acl = (I + G * Sk).partialPivLu().solve(A);
+        return solve_stein(Acl.transpose(), Q + Acl.transpose() * Sk * G * Sk * Acl);
+      },
+      [&](const Mat& Sk) { return dare_relative_residual(A, G, Q, Sk); });
 }
 
 std::optional<Mat> dare_scaled(const Mat& A, const Mat& G, const Mat& Q) {

@@ -38,13 +38,7 @@ def lqr(A, B, Q, R):
         solution); the message names the parameter. Whether a problem is solved does
         not depend on the units of the states (docs/theory.md section 5).
     """
-    A = _core.square_matrix(A, "A")
-    n = A.shape[0]
-    B = _core.input_matrix(B, "B", n)
-    if B.shape[0] != n:
-        raise ValueError(f"B: expected {n} rows, got {B.shape[0]}")
-    K, S, E = _core.lqr(A, B, _core.square_matrix(Q, "Q", n), _core.square_matrix(R, "R", B.shape[1]))
-    return np.asarray(K), np.asarray(S), np.asarray(E)
+    return _regulator(_core.lqr, A, B, Q, R)
 
 
 def dlqr(A, B, Q, R):
@@ -81,12 +75,17 @@ def dlqr(A, B, Q, R):
         mode of A on the unit circle that Q does not weight (no stabilising solution);
         the message names the parameter.
     """
+    return _regulator(_core.dlqr, A, B, Q, R)
+
+
+def _regulator(solve, A, B, Q, R):
+    """The arrays checked and converted by the core's rules, then (K, S, E) of ``solve``."""
     A = _core.square_matrix(A, "A")
     n = A.shape[0]
     B = _core.input_matrix(B, "B", n)
     if B.shape[0] != n:
         raise ValueError(f"B: expected {n} rows, got {B.shape[0]}")
-    K, S, E = _core.dlqr(A, B, _core.square_matrix(Q, "Q", n), _core.square_matrix(R, "R", B.shape[1]))
+    K, S, E = solve(A, B, _core.square_matrix(Q, "Q", n), _core.square_matrix(R, "R", B.shape[1]))
     return np.asarray(K), np.asarray(S), np.asarray(E)
 
 

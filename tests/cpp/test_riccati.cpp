@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "snnctrl/lti.hpp"
 #include "snnctrl/presets.hpp"
@@ -135,6 +136,16 @@ double relative_residual(const Problem& p, const Mat& S) {
   return unit_free_ratio(res, mag);
 }
 
+// The solver's refusal message, or "accepted".
+std::string refusal(Mat (*solve)(const Mat&, const Mat&, const Mat&, const Mat&), const Problem& p) {
+  try {
+    solve(p.A, p.B, p.Q, p.R);
+  } catch (const InvalidArgument& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
 bool stable(const Eigen::VectorXcd& E) { return (E.real().array() < 0).all(); }
 
 // Gains of the same problem in two unit systems, K' T = K, column by column (each
@@ -147,11 +158,15 @@ void expect_same_gain(const Mat& K, const Mat& Kt, const Vec& t, double tol) {
 
 }  // namespace
 
-// x_mm = T x_SI (mm, mm/s, kPa); the filter's dual problem moves with T^-1.
-const Vec kToMm = (Vec(4) << 1e3, 1e3, 1e-3, 1e-3).finished();
+// The cylinder's LQR and filter problems with x_mm = T x_SI (mm, mm/s, kPa); the filter's
+// dual problem moves with T^-1.
+std::vector<std::pair<Problem, Vec>> pneumatic_in_mm() {
+  const Vec to_mm = (Vec(4) << 1e3, 1e3, 1e-3, 1e-3).finished();
+  return {{pneumatic_lqr(), to_mm}, {pneumatic_filter(), to_mm.cwiseInverse()}};
+}
 
 TEST(CareUnits, PneumaticCylinderInSiIsSolved) {
-  for (const auto& [p, t] : {std::pair{pneumatic_lqr(), kToMm}, std::pair{pneumatic_filter(), Vec(kToMm.cwiseInverse())}}) {
+  for (const auto& [p, t] : pneumatic_in_mm()) {
     const auto r = lqr(p.A, p.B, p.Q, p.R);
     EXPECT_LT(relative_residual(p, r.S), 1e-10);
     EXPECT_TRUE(stable(r.E));
@@ -184,14 +199,7 @@ TEST(CareUnits, GainTransformsWithRandomDiagonalUnits) {
 }
 
 TEST(CareRefusals, NamesTheCause) {
-  auto message = [](const Problem& p) {
-    try {
-      solve_care(p.A, p.B, p.Q, p.R);
-    } catch (const InvalidArgument& e) {
-      return std::string(e.what());
-    }
-    return std::string("accepted");
-  };
+  auto message = [](const Problem& p) { return refusal(solve_care, p); };
   Mat osc(2, 2), b(2, 1);
   osc << 0, 1, -1, 0;
   b << 0, 1;
@@ -270,7 +278,7 @@ TEST(Dare, ResidualAndStableOnRandomSystems) {
 }
 
 TEST(Dare, PneumaticCylinderInSiAndInMm) {
-  for (const auto& [c, t] : {std::pair{pneumatic_lqr(), kToMm}, std::pair{pneumatic_filter(), Vec(kToMm.cwiseInverse())}}) {
+  for (const auto& [c, t] : pneumatic_in_mm()) {
     const Problem p = discretised(c, 1e-3);
     const auto r = dlqr(p.A, p.B, p.Q, p.R);
     EXPECT_LT(dare_relative_residual(p, r.S), 1e-10);
@@ -281,14 +289,7 @@ TEST(Dare, PneumaticCylinderInSiAndInMm) {
 }
 
 TEST(DareRefusals, NamesTheCause) {
-  auto message = [](const Problem& p) {
-    try {
-      solve_dare(p.A, p.B, p.Q, p.R);
-    } catch (const InvalidArgument& e) {
-      return std::string(e.what());
-    }
-    return std::string("accepted");
-  };
+  auto message = [](const Problem& p) { return refusal(solve_dare, p); };
   Mat rot(2, 2), b(2, 1);
   rot << std::cos(0.3), -std::sin(0.3), std::sin(0.3), std::cos(0.3);
   b << 0, 1;
