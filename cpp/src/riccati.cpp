@@ -277,12 +277,22 @@ void refuse(const Mat& A, const Mat& G, const Mat& Q, bool continuous) {
 
 // ---- discrete time --------------------------------------------------------------------
 
-double dare_relative_residual(const Mat& A, const Mat& G, const Mat& Q, const Mat& S) {
-  // S = A^T S (I + G S)^-1 A + Q, the form of the doubling algorithm (G = B R^-1 B^T).
-  const long n = A.rows();
-  const Mat W = (Mat::Identity(n, n) + G * S).partialPivLu().solve(A);
-  const Mat res = A.transpose() * S * W + Q - S;
-  const Mat mag = A.cwiseAbs().transpose() * S.cwiseAbs() * W.cwiseAbs() + Q.cwiseAbs() + S.cwiseAbs();
+// The DARE in its standard form, with the gain K = (R + B^T S B)^-1 B^T S A (well
+// conditioned where I + G S of the doubling form is not: a precise R makes G huge).
+struct DareGain {
+  Mat BtSA, Minv, K;
+  DareGain(const Mat& A, const Mat& B, const Mat& R, const Mat& S)
+      : BtSA(B.transpose() * S * A),
+        Minv(symmetric_part(R + B.transpose() * S * B).llt().solve(Mat::Identity(B.cols(), B.cols()))),
+        K(Minv * BtSA) {}
+};
+
+double dare_relative_residual(const Mat& A, const Mat& B, const Mat& Q, const Mat& R, const Mat& S) {
+  const DareGain g(A, B, R, S);
+  const Mat res = A.transpose() * S * A - S - g.BtSA.transpose() * g.K + Q;
+  const Mat aBtSA = g.BtSA.cwiseAbs();
+  const Mat mag = A.cwiseAbs().transpose() * S.cwiseAbs() * A.cwiseAbs() + S.cwiseAbs() +
+                  aBtSA.transpose() * g.Minv.cwiseAbs() * aBtSA + Q.cwiseAbs();
   return relative_residual(res, mag);
 }
 
@@ -320,28 +330,27 @@ Mat solve_stein(const Mat& M, const Mat& Q) {
   return symmetric_part(Eigen::Map<Mat>(x.data(), n, n));
 }
 
-// Newton (Hewer): X = Acl^T X Acl + Q + K^T R K at the closed loop of S; with
-// G = B R^-1 B^T, Acl = (I + G S)^-1 A and K^T R K = Acl^T S G S Acl.
-Mat hewer_refine(const Mat& A, const Mat& G, const Mat& Q, const Mat& S) {
-  const Mat I = Mat::Identity(A.rows(), A.cols());
+// Newton (Hewer): X = Acl^T X Acl + Q + K^T R K at the gain K of S, Acl = A - B K.
+Mat hewer_refine(const Mat& A, const Mat& B, const Mat& Q, const Mat& R, const Mat& S) {
   return newton_refine(
       S,
       [&](const Mat& Sk) {
-        const Mat Acl = (I + G * Sk).partialPivLu().solve(A);
-        return solve_stein(Acl.transpose(), Q + Acl.transpose() * Sk * G * Sk * Acl);
+        const Mat K = DareGain(A, B, R, Sk).K;
+        const Mat Acl = A - B * K;
+        return solve_stein(Acl.transpose(), Q + K.transpose() * R * K);
       },
-      [&](const Mat& Sk) { return dare_relative_residual(A, G, Q, Sk); });
+      [&](const Mat& Sk) { return dare_relative_residual(A, B, Q, R, Sk); });
 }
 
-std::optional<Mat> dare_scaled(const Mat& A, const Mat& G, const Mat& Q) {
-  const long n = A.rows();
+// The balanced DARE: x = D x', cost times alpha (B' = D^-1 B, R' = alpha R).
+std::optional<Mat> dare_scaled(const Mat& A, const Mat& B, const Mat& Q, const Mat& R, const Mat& G) {
   const Scaled s = scale_problem(A, G, Q, false);
+  const Mat Bs = s.d.cwiseInverse().asDiagonal() * B, Rs = s.alpha * R;
   Mat Sp = doubling_solution(s.A, s.G, s.Q);
   if (!Sp.allFinite()) return std::nullopt;
-  Sp = hewer_refine(s.A, s.G, s.Q, Sp);
-  if (!(dare_relative_residual(s.A, s.G, s.Q, Sp) <= kScaledTolerance)) return std::nullopt;
-  const Mat Acl = (Mat::Identity(n, n) + s.G * Sp).partialPivLu().solve(s.A);
-  if (!all_inside_unit_circle(balanced_eigenvalues(Acl))) return std::nullopt;
+  Sp = hewer_refine(s.A, Bs, s.Q, Rs, Sp);
+  if (!(dare_relative_residual(s.A, Bs, s.Q, Rs, Sp) <= kScaledTolerance)) return std::nullopt;
+  if (!all_inside_unit_circle(balanced_eigenvalues(s.A - Bs * DareGain(s.A, Bs, Rs, Sp).K))) return std::nullopt;
   return s.unscale(Sp);
 }
 
@@ -372,7 +381,7 @@ Mat solve_care(const Mat& A, const Mat& B, const Mat& Q, const Mat& R) {
 Mat solve_dare(const Mat& A, const Mat& B, const Mat& Q, const Mat& R) {
   validate_dlqr_inputs(A, B, Q, R);
   const Mat G = B * R.llt().solve(B.transpose());
-  if (auto S = dare_scaled(A, symmetric_part(G), Q)) return *S;
+  if (auto S = dare_scaled(A, B, Q, R, symmetric_part(G))) return *S;
   refuse(A, G, Q, false);
   return {};
 }
