@@ -342,16 +342,34 @@ Mat hewer_refine(const Mat& A, const Mat& B, const Mat& Q, const Mat& R, const M
       [&](const Mat& Sk) { return dare_relative_residual(A, B, Q, R, Sk); });
 }
 
-// The balanced DARE: x = D x', cost times alpha (B' = D^-1 B, R' = alpha R).
+// The stable deflating subspace [I; S] of the symplectic pencil lambda L - M,
+// M = [A 0; -Q I], L = [I G; 0 A^T], as the stable invariant subspace of the Cayley
+// transform (M + L)^-1 (M - L) (|lambda| < 1 maps to Re mu < 0): the sign iteration of
+// the CARE. The doubling's fallback: it does not pass through A^(2^k), which a strongly
+// unstable A makes lose the small entries.
+Mat cayley_sign_solution(const Mat& A, const Mat& G, const Mat& Q) {
+  const long n = A.rows();
+  const Mat I = Mat::Identity(n, n), Z = Mat::Zero(n, n);
+  Mat M(2 * n, 2 * n), L(2 * n, 2 * n);
+  M << A, Z, -Q, I;
+  L << I, G, Z, A.transpose();
+  return symmetric_part(sign_iteration_solution((M + L).partialPivLu().solve(M - L), n));
+}
+
+// The balanced DARE: x = D x', cost times alpha (B' = D^-1 B, R' = alpha R); the doubling
+// first, the Cayley-transformed sign iteration where its answer is not accepted.
 std::optional<Mat> dare_scaled(const Mat& A, const Mat& B, const Mat& Q, const Mat& R, const Mat& G) {
   const Scaled s = scale_problem(A, G, Q, false);
   const Mat Bs = s.d.cwiseInverse().asDiagonal() * B, Rs = s.alpha * R;
-  Mat Sp = doubling_solution(s.A, s.G, s.Q);
-  if (!Sp.allFinite()) return std::nullopt;
-  Sp = hewer_refine(s.A, Bs, s.Q, Rs, Sp);
-  if (!(dare_relative_residual(s.A, Bs, s.Q, Rs, Sp) <= kScaledTolerance)) return std::nullopt;
-  if (!all_inside_unit_circle(balanced_eigenvalues(s.A - Bs * DareGain(s.A, Bs, Rs, Sp).K))) return std::nullopt;
-  return s.unscale(Sp);
+  auto accepted = [&](Mat Sp) -> std::optional<Mat> {
+    if (!Sp.allFinite()) return std::nullopt;
+    Sp = hewer_refine(s.A, Bs, s.Q, Rs, Sp);
+    if (!(dare_relative_residual(s.A, Bs, s.Q, Rs, Sp) <= kScaledTolerance)) return std::nullopt;
+    if (!all_inside_unit_circle(balanced_eigenvalues(s.A - Bs * DareGain(s.A, Bs, Rs, Sp).K))) return std::nullopt;
+    return s.unscale(Sp);
+  };
+  if (auto S = accepted(doubling_solution(s.A, s.G, s.Q))) return S;
+  return accepted(cayley_sign_solution(s.A, s.G, s.Q));
 }
 
 }  // namespace

@@ -156,3 +156,13 @@ def test_refusals_name_the_cause_in_any_units():
         snnctrl.dlqr([[2.0, 0.0], [0.0, 0.5]], [0.0, 1.0], np.eye(2), [[1.0]])
     with pytest.raises(ValueError, match="R: must be positive definite"):
         snnctrl.dlqr(np.eye(2) * 0.5, [0.0, 1.0], np.eye(2), [[0.0]])
+
+
+def test_dlqr_solves_a_strongly_unstable_badly_scaled_problem():
+    """The doubling alone left this one unsolved (A^(2^k) grows before it shrinks); scipy solves it."""
+    case = json.loads((REFERENCE.parent / "dare_strongly_unstable.json").read_text())
+    A, B, Q, R = (np.array([[float.fromhex(v) for v in row] for row in case[k]]) for k in "ABQR")
+    K, S, E = snnctrl.dlqr(A, B, Q, R)
+    assert np.all(np.abs(E) < 1)
+    K2 = control.dlqr(A, B, Q, R)[0]
+    assert_columns_close(K, K2, 1e-6, "K vs control.dlqr")

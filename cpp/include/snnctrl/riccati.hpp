@@ -19,7 +19,8 @@ namespace snnctrl {
 Mat solve_care(const Mat& A, const Mat& B, const Mat& Q, const Mat& R);
 
 // Stabilising solution S of A^T S A - S - A^T S B (R + B^T S B)^-1 B^T S A + Q = 0
-// (x[k+1] = A x[k] + B u[k]). Structure-preserving doubling on the balanced problem, Newton
+// (x[k+1] = A x[k] + B u[k]). Structure-preserving doubling on the balanced problem (the
+// sign iteration of the Cayley-transformed pencil where that is not accepted), Newton
 // (Hewer) refinement, the same acceptance as solve_care (A - B K inside the unit circle)
 // and the same refusals (a mode of A on the unit circle that Q does not weight).
 Mat solve_dare(const Mat& A, const Mat& B, const Mat& Q, const Mat& R);
