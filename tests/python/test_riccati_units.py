@@ -2,6 +2,7 @@
 x' = T x on stiff plants in SI, checked against scipy and python-control, and the closed
 loops of change_state_units; the presets' solutions keep their bits."""
 
+import functools
 import json
 import pathlib
 
@@ -90,13 +91,16 @@ def scipy_gain(problem):
     return np.linalg.solve(R, B.T @ sl.solve_continuous_are(A, B, Q, R))
 
 
+@functools.lru_cache(maxsize=1)
+def solved_now():
+    return solve_all()
+
+
 @pytest.mark.parametrize("label", sorted(json.loads(REFERENCE.read_text())))
-def test_presets_riccati_solutions_keep_their_bits(label, _solved=[]):
+def test_presets_riccati_solutions_keep_their_bits(label):
     """K, S of each preset's LQR and filter Riccati equation and the auto state scale, bit for bit
-    as recorded from the solver before the unit-free path."""
-    if not _solved:
-        _solved.append(solve_all())
-    assert _solved[0][label] == json.loads(REFERENCE.read_text())[label]
+    as recorded from the solver before the unit-free path (tests/python/riccati_cases.py)."""
+    assert solved_now()[label] == json.loads(REFERENCE.read_text())[label]
 
 
 @pytest.mark.parametrize("name", sorted(ALL_PLANTS))
