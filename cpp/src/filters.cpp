@@ -47,7 +47,7 @@ Mat sif_gain(const Mat& C, const Vec& innovation, double delta) {
 
 RiccatiFlow::RiccatiFlow(const Mat& A, const Mat& Q, const Mat& S, double h) {
   const long n = A.rows();
-  if (S.isZero(0.0) && (A * h).cwiseAbs().colwise().sum().maxCoeff() > kVanLoanDirectNorm) {
+  if (S.isZero(0.0) && step_stiffness(A, h) > kVanLoanDirectNorm) {
     // A stiff linear flow: the Hamiltonian's block e^{-A^T h} would overflow. The same map
     // P(h) = Phi P Phi^T + Qd from Phi = e^{A h} and the doubling Van Loan (lti.hpp).
     linear_ = true;

@@ -187,9 +187,13 @@ Mat van_loan_covariance(const Mat& A, const Mat& Q, double dt) {
 }
 }  // namespace
 
+double step_stiffness(const Mat& A, double dt) {
+  return Eigen::EigenSolver<Mat>(A * dt, false).eigenvalues().cwiseAbs().maxCoeff();
+}
+
 Mat process_noise_covariance(const Mat& A, const Mat& Q, double dt) {
   require_positive(dt, "dt");
-  const double a = (A * dt).cwiseAbs().colwise().sum().maxCoeff();  // 1-norm of A dt
+  const double a = step_stiffness(A, dt);
   if (!(a > kVanLoanDirectNorm)) return van_loan_covariance(A, Q, dt);
   // A stiff or long step (A = diag(-1e6, -1), dt = 0.1: e^{-A dt} = e^{1e5} overflows).
   // Van Loan over h = dt / 2^s with |A h| <= 1/2, then doubling, each step exact:

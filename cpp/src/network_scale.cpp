@@ -45,28 +45,12 @@ Mat lyapunov_sum(const std::vector<Mat>& powers, Mat X) {
 }  // namespace
 
 Mat steady_prior_covariance(const Mat& A, const Mat& C, const Mat& Q, const Mat& R, const char* name) {
-  const long n = A.rows();
-  const Mat I = Mat::Identity(n, n);
-  Mat Ak = A.transpose();  // the filter DARE is the control DARE of (A^T, C^T)
-  Mat G = C.transpose() * R.llt().solve(C);
-  Mat H = Q;
-  for (int k = 0; k < 100; ++k) {
-    const Eigen::PartialPivLU<Mat> W(I + G * H);
-    const Mat WA = W.solve(Ak), WG = W.solve(G);
-    const Mat Hn = H + Ak.transpose() * H * WA;
-    G = G + Ak * WG * Ak.transpose();
-    Ak = Ak * WA;
-    const double change = (Hn - H).cwiseAbs().maxCoeff();
-    H = 0.5 * (Hn + Hn.transpose());
-    if (!H.allFinite()) break;
-    // Converged, and to the stabilising solution: A_k, the filter's closed loop to the
-    // power 2^k, has decayed (a marginal mode without process noise keeps it from decaying).
-    if (change <= 1e-15 * std::max(H.cwiseAbs().maxCoeff(), std::numeric_limits<double>::min()) &&
-        Ak.cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, A.cwiseAbs().maxCoeff()))
-      return H;
+  try {
+    return solve_dare(A.transpose(), C.transpose(), Q, R);  // the filter DARE: the control DARE of (A^T, C^T)
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(name, std::string("the Kalman filter has no stabilising steady state (") + e.what() +
+                                    "): is every marginal mode driven by process noise, every unstable one seen by C?");
   }
-  throw InvalidArgument(name, "the Kalman filter has no steady state (its Riccati iteration does not converge): "
-                              "is every unstable or marginal mode seen by C, and Q, R finite?");
 }
 
 LqgLoop lqg_loop(const Scenario& s) {

@@ -39,10 +39,13 @@ struct Discretized {
 Discretized zoh(const Mat& A, const Mat& B, double dt);
 
 // Covariance of the integrated white noise of spectral density Q over dt (Van Loan):
-// Qd = int_0^dt e^{A s} Q e^{A^T s} ds. Up to |A dt|_1 = kVanLoanDirectNorm one block
-// exponential (every preset); beyond it (stiff plants, long steps) Van Loan over
+// Qd = int_0^dt e^{A s} Q e^{A^T s} ds. Up to a step stiffness of kVanLoanDirectNorm one
+// block exponential (every preset); beyond it (stiff plants, long steps) Van Loan over
 // dt / 2^s and s exact doublings, since the one exponential would hold e^{|A dt|}.
 inline constexpr double kVanLoanDirectNorm = 1.0;
+// The largest |eigenvalue| of A dt: what decides the path above (a norm would depend on
+// the state units, and so would the arithmetic; the presets' are far below the switch).
+double step_stiffness(const Mat& A, double dt);
 Mat process_noise_covariance(const Mat& A, const Mat& Q, double dt);
 
 // A factor L with L L^T = M for a symmetric PSD M: the square root of a diagonal M,

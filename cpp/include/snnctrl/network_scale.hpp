@@ -65,8 +65,8 @@ Mat spread_decoder(const Mat& D, const Vec& spread);
 
 // Stabilising solution X of the filter DARE
 //   X = A X A^T - A X C^T (C X C^T + R)^-1 C X A^T + Q
-// (the steady prior covariance), by the structure-preserving doubling algorithm.
-// Throws InvalidArgument(name, ...) when it does not converge.
+// (the steady prior covariance; solve_dare of (A^T, C^T)). Throws InvalidArgument(name,
+// ...) with the solver's reason when there is none.
 Mat steady_prior_covariance(const Mat& A, const Mat& C, const Mat& Q, const Mat& R, const char* name);
 
 }  // namespace snnctrl
