@@ -55,27 +55,44 @@ const char* estimator_divergence(const Controller& c, const Vec& z, const Vec& x
   return nullptr;
 }
 
-double run_memory_bytes(const Scenario& s) {
+double reference_memory_bytes(long nx, long steps) {
+  return 8 * static_cast<double>(nx) * (static_cast<double>(steps) + 1);  // x_ref, nx x (steps + 1)
+}
+
+MemoryEstimate memory_estimate(const Scenario& s) {
   const double rows = static_cast<double>(s.steps) + 1, nx = static_cast<double>(s.model.nx());
-  const double series = rows * (4 * nx + s.model.nu() + s.model.nz() + 1);  // t, x, x_hat, P_diag, u, z, x_ref
-  const double per_step = rows * 2;                                          // active counts and shares
+  MemoryEstimate e;
+  // simulate's records: t, x, x_hat, P_diag, u, z, and per step the active counts and shares.
+  e.records = 8 * rows * (3 * nx + s.model.nu() + s.model.nz() + 1 + 2);
+  e.reference = s.x_ref.size() ? reference_memory_bytes(s.model.nx(), s.steps) : 0.0;
   const double N = s.network.N, m = 2 * nx;
   double network = N * (6 * m + 8);  // decoders, G, G^T, voltages, rates, thresholds, scratch
   if (s.network.spike_mode == SpikeMode::Impulse && s.network.precision == Precision::Float64 &&
       s.network.N <= gram_max_neurons())
     network += N * N;  // the spikes' Gram columns
-  return 8 * (series + per_step + network);
+  e.network = 8 * network;
+  return e;
 }
 
-void check_run_memory(const Scenario& s) {
-  const double need = run_memory_bytes(s), have = physical_memory_bytes();
+double run_memory_bytes(const Scenario& s) {
+  const MemoryEstimate e = memory_estimate(s);
+  return e.records + std::max(e.reference, reference_memory_bytes(s.model.nx(), s.steps)) + e.network;
+}
+
+void check_memory(double need, const std::string& parameter, const std::string& what, const Scenario& s,
+                  const char* advice) {
+  const double have = physical_memory_bytes();
   if (have > 0 && need > have) {
     std::ostringstream os;
     os.precision(3);
-    os << "the run needs at least " << need / 1e9 << " GB of memory (" << s.steps << " steps, N = " << s.network.N
-       << "), more than this machine's " << have / 1e9 << " GB; shorten t_final or raise dt";
-    throw InvalidArgument("simulation", os.str());
+    os << what << " needs at least " << need / 1e9 << " GB of memory (" << s.steps << " steps, N = " << s.network.N
+       << "), more than this machine's " << have / 1e9 << " GB; " << advice;
+    throw InvalidArgument(parameter, os.str());
   }
+}
+
+void check_run_memory(const Scenario& s) {
+  check_memory(run_memory_bytes(s), "simulation", "the run", s, "shorten t_final or raise dt");
 }
 
 int distinct_neurons(const std::vector<int>& fired) {

@@ -1,5 +1,6 @@
 #include "snnctrl/plant.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "column_product.hpp"
@@ -31,10 +32,12 @@ Plant::Plant(const Scenario& s, std::uint64_t seed)
                                        s.truth.inclination_deg * M_PI / 180),
                    s.x0);
   }
-  outlier_factor_by_step_.assign(s.steps + 1, 1.0);
   for (const auto& o : s.noise.outliers) {
     const long k = s.outlier_step(o);
-    if (k >= 0 && k <= s.steps) outlier_factor_by_step_[k] *= o.factor;
+    if (k < 0 || k > s.steps) continue;
+    auto at = std::lower_bound(outlier_factors_.begin(), outlier_factors_.end(), std::make_pair(k, -HUGE_VAL));
+    if (at == outlier_factors_.end() || at->first != k) at = outlier_factors_.insert(at, {k, 1.0});
+    at->second *= o.factor;  // several outliers of one step multiply, in the order given
   }
 }
 
@@ -98,7 +101,8 @@ void Plant::step_zoh(const Vec& u) {
 }
 
 Vec Plant::measure() {
-  const double f = k_ < static_cast<long>(outlier_factor_by_step_.size()) ? outlier_factor_by_step_[k_] : 1.0;
+  const auto at = std::lower_bound(outlier_factors_.begin(), outlier_factors_.end(), std::make_pair(k_, -HUGE_VAL));
+  const double f = at != outlier_factors_.end() && at->first == k_ ? at->second : 1.0;
   const long p = C_.rows();
   // One output: Eigen takes dot products (f on Lr's entries, sums in its own order); from
   // 128 columns on it sums in column blocks. There, keep its expression.

@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "snnctrl/loop_rules.hpp"
 #include "snnctrl/network_scale.hpp"
 #include "snnctrl/presets.hpp"
 #include "snnctrl/scenario_enums.hpp"
@@ -194,9 +195,17 @@ double interp(double t, const Vec& xp, const Vec& fp) {
   return y;
 }
 
-Mat reference_of(const ConfigValue& ref, long nx, long steps, double dt) {
+// The reference interpolated to every step (nx x (steps + 1)); its memory is checked
+// against the machine's before it is allocated.
+Mat reference_of(const ConfigValue& ref, const Scenario& s, long nx) {
+  const long steps = s.steps;
+  const double dt = s.dt;
+  const auto check_memory_of_reference = [&](const char* key) {
+    check_memory(reference_memory_bytes(nx, steps), key, "the reference", s, "shorten t_final or raise dt");
+  };
   if (!ref.find("x")->is_null()) {
     const Vec x = vector(*ref.find("x"), "reference.x", nx);
+    check_memory_of_reference("reference.x");
     return x.replicate(1, steps + 1);
   }
   const ConfigValue &times = *ref.find("times"), &values = *ref.find("values");
@@ -210,6 +219,7 @@ Mat reference_of(const ConfigValue& ref, long nx, long steps, double dt) {
                                                                : "(" + std::to_string(v.m.cols()) + ",)"));
   for (long i = 0; i + 1 < xp.size(); ++i)
     if (!(xp(i + 1) > xp(i))) throw InvalidArgument("reference.times", "must be strictly increasing");
+  check_memory_of_reference("reference.values");
   Mat out(nx, steps + 1);
   for (long i = 0; i < nx; ++i) {
     const Vec fp = v.m.col(i);
@@ -350,7 +360,7 @@ Scenario scenario_from_config(const ConfigValue& raw) {
     shape(m, nx, n.N, name);
     (std::string(key) == "D" ? n.D : n.Dbar) = m;
   }
-  s.x_ref = reference_of(*c.find("reference"), nx, s.steps, s.dt);
+  s.x_ref = reference_of(*c.find("reference"), s, nx);
   s.noise.outliers = outliers_of(complete_items(get("faults", "outliers"), *find_field("faults", "outliers")));
   n.silencing = silencing_of(complete_items(get("faults", "silencing"), *find_field("faults", "silencing")));
   s.validate();

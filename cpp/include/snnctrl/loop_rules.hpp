@@ -2,6 +2,7 @@
 // true state counts as diverged, and what share of the neurons was active. The engine
 // (closed_loop.cpp) and the FMU adapters (fmu/src) must agree on them to the last bit.
 #pragma once
+#include <string>
 #include <vector>
 
 #include "snnctrl/controllers.hpp"
@@ -23,11 +24,26 @@ const char* estimator_divergence(const Controller& c, const Vec& z, long* index)
 // The same with c.estimate() and c.covariance_diagonal() at hand (the engine records them).
 const char* estimator_divergence(const Controller& c, const Vec& z, const Vec& xhat, const Vec& p_diag, long* index);
 
-// Memory a recorded run of `s` needs at least (the time series, the network's
-// matrices; spike events come on top), in bytes.
+// The one memory estimate of the core, in bytes, by what holds it: simulate's records
+// (the time series), the scenario's reference (nx x (steps + 1), 0 when it has none) and
+// a spiking controller's network (0 without one: N is then unused). Spike events come
+// on top. Every entry point that allocates per step or per neuron checks its part
+// against the machine's memory before allocating.
+struct MemoryEstimate {
+  double records = 0, reference = 0, network = 0;
+};
+MemoryEstimate memory_estimate(const Scenario& s);
+// The reference part alone, for the loader before the reference exists.
+double reference_memory_bytes(long nx, long steps);
+// What a recorded run of `s` needs: records, the reference (counted as if it had one,
+// as in the estimate simulate has always used) and the network.
 double run_memory_bytes(const Scenario& s);
-// Throws InvalidArgument("simulation", ...) with the estimate when a recorded run of
-// `s` cannot fit into this machine's physical memory (no limit where it is unknown).
+// Throws InvalidArgument(parameter, "<what> needs at least X GB of memory (...) ...;
+// <advice>") when `need` bytes exceed this machine's physical memory (no limit where it
+// is unknown).
+void check_memory(double need, const std::string& parameter, const std::string& what, const Scenario& s,
+                  const char* advice);
+// check_memory of run_memory_bytes(s): InvalidArgument("simulation", "the run needs ...").
 void check_run_memory(const Scenario& s);
 
 // Number of distinct neurons among `fired` (neuron indices, repeats allowed).

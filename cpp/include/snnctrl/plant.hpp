@@ -1,6 +1,7 @@
 // The true system: dynamics with process noise, a sensor with noise and outliers.
 #pragma once
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "snnctrl/orbit.hpp"
@@ -44,7 +45,8 @@ class Plant {
   const ProcessNoiseModel process_;
   Mat Ad_, Bd_, Lq_;  // Lq_: Cholesky factor of Qd (ZOH) or of Q (RK4 stages)
   Mat Lr_;
-  std::vector<double> outlier_factor_by_step_;
+  // (step, factor) of the steps with outliers, sorted: nothing is allocated per step.
+  std::vector<std::pair<long, double>> outlier_factors_;
   std::optional<TwoBodyRelative> orbit_;  // the nonlinear truth, when configured
   Vec x_;
   long k_ = 0;
