@@ -19,7 +19,7 @@ add_library(snnctrl_core STATIC
   cpp/src/types.cpp cpp/src/lti.cpp cpp/src/riccati.cpp cpp/src/rng.cpp cpp/src/lane_rng.cpp cpp/src/presets.cpp
   cpp/src/config_value.cpp cpp/src/scenario.cpp cpp/src/scenario_io.cpp cpp/src/scenario_schema.cpp
   cpp/src/scenario_build.cpp cpp/src/plant.cpp cpp/src/filters.cpp cpp/src/covariance_memo.cpp
-  cpp/src/network.cpp cpp/src/methods.cpp cpp/src/controllers.cpp cpp/src/closed_loop.cpp
+  cpp/src/network.cpp cpp/src/methods.cpp cpp/src/controllers.cpp cpp/src/closed_loop.cpp cpp/src/stepping.cpp
   cpp/src/loop_rules.cpp cpp/src/orbit.cpp cpp/src/network_scale.cpp
   cpp/src/network_kernels.cpp cpp/src/network_kernels_baseline.cpp cpp/src/network_kernels_avx2.cpp
   cpp/src/network_deferred.cpp)

@@ -1,22 +1,13 @@
 #include "snnctrl/closed_loop.hpp"
 
+#include <algorithm>
 #include <chrono>
-#include <cmath>
+#include <memory>
 
 #include "snnctrl/loop_rules.hpp"
+#include "snnctrl/stepping.hpp"
 
 namespace snnctrl {
-
-void check_divergence(const Scenario& s, const std::string& method, long k, const Vec& x, const Vec& xhat,
-                      const Vec& u) {
-  const double bound = divergence_bound(s);
-  for (long i = 0; i < x.size(); ++i) {
-    if (const char* why = state_divergence(x(i), bound)) throw SimulationDiverged(method, k, static_cast<int>(i), why);
-    if (!std::isfinite(xhat(i))) throw SimulationDiverged(method, k, static_cast<int>(i), "estimate is not finite");
-  }
-  for (long i = 0; i < u.size(); ++i)
-    if (!std::isfinite(u(i))) throw SimulationDiverged(method, k, static_cast<int>(i), "control is not finite");
-}
 
 namespace {
 
@@ -31,49 +22,70 @@ void truncate(SimulationResult& r, long rows) {
   }
 }
 
+// Calls `check` about every 100 ms of the loop's wall time. The clock is read at a
+// stride that adapts to the cost of a step (about once a millisecond), so that a cheap
+// step pays no clock read and a slow one is still checked in time.
+class InterruptPoll {
+ public:
+  using clock = std::chrono::steady_clock;
+  explicit InterruptPoll(const Interrupt& check) : check_(check), last_check_(clock::now()), last_read_(last_check_) {}
+  void operator()() {
+    if (!check_ || ++count_ < stride_) return;
+    const auto now = clock::now();
+    const double per_step = std::chrono::duration<double>(now - last_read_).count() / static_cast<double>(count_);
+    stride_ = std::clamp(static_cast<long>(1e-3 / std::max(per_step, 1e-9)), 1L, 4096L);
+    count_ = 0;
+    last_read_ = now;
+    if (now - last_check_ >= std::chrono::milliseconds(100)) {
+      last_check_ = now;
+      check_();
+    }
+  }
+
+ private:
+  const Interrupt& check_;
+  clock::time_point last_check_, last_read_;
+  long count_ = 0, stride_ = 1;
+};
+
 // The loop of simulate, recording into r; `recorded` counts the complete rows, so that
-// a SimulationDiverged thrown from it leaves r usable up to there.
+// a SimulationDiverged thrown from it leaves r usable up to there. The stepping plant
+// and controller (stepping.hpp) apply every loop rule; this only records.
 void run_loop(const Scenario& s, const std::string& method, std::uint64_t seed, const Progress& progress,
-              long progress_every, SimulationResult& r, long& recorded) {
+              long progress_every, const Interrupt& interrupt, SimulationResult& r, long& recorded) {
   s.validate();
   check_run_memory(s);  // before anything large is allocated
-  auto ctrl = make_controller(s, method, seed);
-  Plant plant(s, seed);
+  const std::shared_ptr<const Scenario> shared(std::shared_ptr<const Scenario>(), &s);  // s outlives the loop
+  SteppingController ctrl(shared, method, seed);
+  SteppingPlant plant(shared, seed);
+  InterruptPoll poll(interrupt);
   const long K = s.steps, nx = s.model.nx(), nu = s.model.nu(), nz = s.model.nz();
   r.method = method;
   r.seed = seed;
-  r.lqr_gain = ctrl->lqr_gain();
-  r.state_scale = ctrl->state_scale();
+  r.lqr_gain = ctrl.core().lqr_gain();
+  r.state_scale = ctrl.core().state_scale();
   r.t = Vec::LinSpaced(K + 1, 0.0, K * s.dt);
   r.x.resize(K + 1, nx);
   r.x_hat.resize(K + 1, nx);
   r.u.resize(K + 1, nu);
   r.z.resize(K + 1, nz);
   r.P_diag.resize(K + 1, nx);
-  const SpikeCodingNetwork* net = ctrl->network();
+  const SpikeCodingNetwork* net = ctrl.core().network();
   if (net) {
     r.N = net->size();
     r.active_fraction = Vec::Zero(K + 1);
     r.active_count = Eigen::VectorXi::Zero(K + 1);
     r.silenced_count = Eigen::VectorXi::Zero(K + 1);
   }
-  Vec z = plant.measure();
-  Vec xhat, p_diag;  // kept over the steps
   for (long k = 0;; ++k) {
     bool saturated = false;
-    const Vec u = ctrl->command(plant.x(), &saturated);
+    const Vec u = ctrl.control(&plant.x(), &saturated);
     if (saturated && k < K) ++r.saturated_steps;
-    ctrl->estimate_into(xhat);
-    ctrl->covariance_diagonal_into(p_diag);
-    check_divergence(s, method, k, plant.x(), xhat, u);
-    long where = 0;
-    if (const char* why = estimator_divergence(*ctrl, z, xhat, p_diag, &where))
-      throw SimulationDiverged(method, k, static_cast<int>(where), why);
     r.x.row(k) = plant.x().transpose();
-    r.x_hat.row(k) = xhat.transpose();
+    r.x_hat.row(k) = ctrl.x_hat().transpose();
     r.u.row(k) = u.transpose();
-    r.z.row(k) = z.transpose();
-    r.P_diag.row(k) = p_diag.transpose();
+    r.z.row(k) = plant.z().transpose();
+    r.P_diag.row(k) = ctrl.P_diag().transpose();
     recorded = k + 1;
     if (net && k > 0) {
       const auto& sp = net->last_spikes();
@@ -88,25 +100,26 @@ void run_loop(const Scenario& s, const std::string& method, std::uint64_t seed, 
     if (k == K) break;
     if (progress && progress_every > 0 && k % progress_every == 0 && !progress(k, K))
       throw std::runtime_error("cancelled");
+    poll();
     plant.step(u);
-    z = plant.measure();
-    try {
-      ctrl->update(z, u, s.reference(k), k + 1);
-    } catch (const SimulationDiverged& e) {
-      throw SimulationDiverged(method, e.step(), e.state(), e.why());  // name the method
-    }
+    ctrl.update(plant.z(), u);  // the scenario's x_ref[k]
   }
 }
 
 }  // namespace
 
 SimulationResult simulate(const Scenario& s, const std::string& method, std::uint64_t seed,
-                          const Progress& progress, long progress_every, bool keep_diverged) {
+                          const Progress& progress, long progress_every, bool keep_diverged,
+                          const Interrupt& interrupt) {
   const auto t0 = std::chrono::steady_clock::now();
   SimulationResult r;
   long recorded = 0;
   try {
-    run_loop(s, method, seed, progress, progress_every, r, recorded);
+    try {
+      run_loop(s, method, seed, progress, progress_every, interrupt, r, recorded);
+    } catch (const SimulationDiverged& e) {
+      throw SimulationDiverged(method, e.step(), e.state(), e.why());  // the plant's too: name the method
+    }
   } catch (const SimulationDiverged& e) {
     if (!keep_diverged) throw;
     truncate(r, recorded);

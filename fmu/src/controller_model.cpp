@@ -1,13 +1,15 @@
-// The controller FMU's adapter: one estimator-controller of the core (controllers.hpp),
-// stepped exactly as snnctrl::simulate steps it (src/closed_loop.cpp):
+// The controller FMU's adapter: the core's stepping controller (stepping.hpp: one
+// estimator-controller and the loop's rules), stepped exactly as snnctrl::simulate steps
+// it (src/closed_loop.cpp):
 //   output u[k] = control(x_true) from the state; then, in doStep,
-//   update(z[k+1], u[k], x_ref[k], k+1) once per internal step.
+//   update(z[k+1], u[k], x_ref[k]) once per internal step.
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "scenario_model.hpp"
-#include "snnctrl/controllers.hpp"
 #include "snnctrl/loop_rules.hpp"
+#include "snnctrl/stepping.hpp"
 
 namespace snnctrl::fmu {
 
@@ -18,18 +20,20 @@ class ControllerModel final : public ScenarioModel {
   explicit ControllerModel(const Resources& res)
       : ScenarioModel(res, Kind::Controller, res.get("method")), method_(res.get("method")) {}
 
-  long step_index() const override { return ctrl_ ? k_ : 0; }
+  long step_index() const override { return ctrl_ ? ctrl_->k() : 0; }
 
   void build() override {
     ctrl_.reset();
     Scenario s = scenario_to_build();
-    if (v_.x_ref != s.reference(0)) s.x_ref = v_.x_ref.replicate(1, s.steps + 1);  // the initial desired state
-    s.validate();
-    ctrl_ = make_controller(s, method_, v_.seed);
+    if (v_.x_ref != s.reference(0)) {  // the initial desired state, held over the run
+      check_memory(reference_memory_bytes(s.model.nx(), s.steps), "x_ref", "the reference", s,
+                   "shorten t_final or raise dt");
+      s.x_ref = v_.x_ref.replicate(1, s.steps + 1);
+    }
+    ctrl_ = std::make_unique<SteppingController>(std::make_shared<const Scenario>(std::move(s)), method_, v_.seed);
     built_params_ = params_blob();
     built_x_ref_ = v_.x_ref;
-    v_.Kc = ctrl_->lqr_gain();
-    k_ = 0;
+    v_.Kc = ctrl_->core().lqr_gain();
     v_.spikes = 0;
     v_.active_fraction = 0;
     outputs_after_step();
@@ -48,26 +52,12 @@ class ControllerModel final : public ScenarioModel {
 
   void step(long substeps) override {
     require_built();
-    Controller& c = *ctrl_;
     refresh_u();
     const Vec u_held = v_.u;  // what the plant applies over the whole communication step
-    const SpikeCodingNetwork* net = c.network();
+    const SpikeCodingNetwork* net = ctrl_->core().network();
     std::vector<int> fired;
     for (long j = 0; j < substeps; ++j) {
-      try {
-        c.update(v_.z, u_held, v_.x_ref, k_ + 1);
-      } catch (const SimulationDiverged& e) {
-        ctrl_.reset();
-        throw ModelError("simulation diverged: method '" + method_ + "', step " + std::to_string(e.step()) +
-                         ": " + e.why());
-      }
-      ++k_;
-      long where = 0;
-      if (const char* why = estimator_divergence(c, v_.z, &where)) {
-        ctrl_.reset();
-        throw ModelError("simulation diverged: method '" + method_ + "', step " + std::to_string(k_) + ", state " +
-                         std::to_string(where) + ": " + why);
-      }
+      guarded([&] { ctrl_->update(v_.z, u_held, &v_.x_ref); });
       if (net) fired.insert(fired.end(), net->last_spikes().begin(), net->last_spikes().end());
     }
     v_.spikes = static_cast<int>(fired.size());
@@ -80,47 +70,38 @@ class ControllerModel final : public ScenarioModel {
     if (v.vr == vr::u) refresh_u();
   }
 
+  // Runs a step of the controller; a divergence drops it (it must be initialised again).
+  template <class F>
+  void guarded(F&& f) {
+    try {
+      f();
+    } catch (const SimulationDiverged& e) {
+      ctrl_.reset();
+      throw ModelError(e.what());
+    }
+  }
+
+  const Vec* x_true() const { return ctx_.true_state ? &v_.x_true : nullptr; }
+
   // With the input x_true, u depends on it directly (declared feedthrough).
   void refresh_u() {
-    if (ctx_.true_state) {
-      v_.u = ctrl_->command(v_.x_true);
-      check_finite(v_.u, "control u");
-    }
+    if (ctx_.true_state) guarded([&] { v_.u = ctrl_->control(x_true()); });
   }
 
   void outputs_after_step() {
-    v_.u = ctrl_->command(v_.x_true);
-    v_.x_hat = ctrl_->estimate();
-    check_finite(v_.x_hat, "estimate x_hat");
-    check_finite(v_.u, "control u");
-  }
-
-  void check_finite(const Vec& v, const char* what) {
-    if (!v.allFinite()) {
-      ctrl_.reset();
-      throw ModelError(std::string("simulation diverged: method '") + method_ + "', step " + std::to_string(k_) +
-                       ": " + what + " is not finite");
-    }
+    guarded([&] { v_.u = ctrl_->control(x_true()); });
+    v_.x_hat = ctrl_->x_hat();
   }
 
   void save_core(ByteWriter& w) const override {
     w.put(built_x_ref_);
-    w.put(k_);
-    ByteWriter cw;
-    ctrl_->save(cw);
-    put_blob(w, cw.bytes());
+    ctrl_->save(w);  // k, then the controller's bytes
   }
 
   void load_core(const std::string& built_params, const std::string& bytes) override {
     ByteReader r(bytes.data(), bytes.size());
     Vec bx_ref;
-    long k = 0;
     r.get_like(bx_ref, v_.x_ref, "controller initial x_ref");
-    r.get(k);
-    if (k < 0 || k > (1L << 53))  // as the plant's (plant.cpp)
-      throw ModelError("FMU state: controller step index " + std::to_string(k) + " outside [0, 2^53]");
-    const std::string cbytes = get_blob(r);
-    if (!r.done()) throw ModelError("FMU state: trailing controller bytes");
     if (!ctrl_ || built_params != built_params_ || bx_ref != built_x_ref_) {
       // Rebuild the controller's fixed structure (gains, decoders) the state was taken with.
       const std::string params = params_blob();
@@ -129,16 +110,12 @@ class ControllerModel final : public ScenarioModel {
       build();
       apply_params(params);
     }
-    ByteReader cr(cbytes.data(), cbytes.size());
-    ctrl_->load(cr);
-    if (!cr.done()) throw ModelError("FMU state: controller state has trailing bytes");
-    k_ = k;
+    ctrl_->load(r);  // every field checked before any is written, to the last byte
   }
 
   const std::string method_;
-  std::unique_ptr<Controller> ctrl_;
+  std::unique_ptr<SteppingController> ctrl_;
   Vec built_x_ref_;  // x_ref when the controller was built (its initial desired state)
-  long k_ = 0;
 };
 
 }  // namespace

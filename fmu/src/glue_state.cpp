@@ -13,7 +13,9 @@ constexpr char kStateMagic[8] = {'S', 'N', 'N', 'F', 'M', 'U', 'S', '1'};
 // corruption is refused before a field is read; the fields are then validated one by
 // one against the instance (sizes, ranges, finiteness) for a crafted state.
 // Format 3: format 2 with the network's four-lane noise generator (20 words, not 4).
-constexpr std::int32_t kStateFormat = 3;
+// Format 4: format 3 with the plant's latest measurement z after the plant's state (the
+// stepping plant's bytes, stepping.hpp).
+constexpr std::int32_t kStateFormat = 4;
 
 // FNV-1a, 64 bits: any single changed byte changes it (each step is a bijection).
 std::uint64_t checksum(const char* p, std::size_t n) {

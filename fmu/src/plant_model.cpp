@@ -1,11 +1,12 @@
-// The plant FMU's adapter: the core's Plant (true dynamics, process and sensor noise,
-// sensor outliers), stepped as snnctrl::simulate steps it: z[0] is measured once at
-// initialisation, then each internal step is x[k+1] = step(x[k], u[k]), z[k+1] = measure().
+// The plant FMU's adapter: the core's stepping plant (stepping.hpp: true dynamics,
+// process and sensor noise, sensor outliers and the loop's rules), stepped as
+// snnctrl::simulate steps it: z[0] is measured once at initialisation, then each internal
+// step is z[k+1] = step(u[k]).
+#include <memory>
 #include <string>
 
 #include "scenario_model.hpp"
-#include "snnctrl/loop_rules.hpp"
-#include "snnctrl/plant.hpp"
+#include "snnctrl/stepping.hpp"
 
 namespace snnctrl::fmu {
 
@@ -15,15 +16,12 @@ class PlantModel final : public ScenarioModel {
  public:
   explicit PlantModel(const Resources& res) : ScenarioModel(res, Kind::Plant, "") {}
 
-  long step_index() const override { return plant_ ? plant_->step_index() : 0; }
+  long step_index() const override { return plant_ ? plant_->k() : 0; }
 
   void build() override {
     plant_.reset();
-    Scenario s = scenario_to_build();
-    s.validate();
-    bound_ = divergence_bound(s);
-    plant_ = std::make_unique<Plant>(s, v_.seed);
-    v_.z = plant_->measure();  // z[0]: part of the sensor stream, as in snnctrl::simulate
+    plant_ = std::make_unique<SteppingPlant>(std::make_shared<const Scenario>(scenario_to_build()), v_.seed);
+    v_.z = plant_->z();
     v_.x = plant_->x();
     built_params_ = params_blob();
   }
@@ -38,28 +36,18 @@ class PlantModel final : public ScenarioModel {
 
   void step(long substeps) override {
     require_built();
-    Plant& p = *plant_;
     for (long j = 0; j < substeps; ++j) {
-      p.step(v_.u);
-      v_.z = p.measure();
-      v_.x = p.x();
-      const long k = p.step_index();  // read before the plant is dropped
-      for (long i = 0; i < v_.x.size(); ++i) {
-        if (const char* why = state_divergence(v_.x(i), bound_))
-          diverged("step " + std::to_string(k) + ", state " + std::to_string(i) + ": " + why);
+      try {
+        v_.z = plant_->step(v_.u);
+      } catch (const SimulationDiverged& e) {
+        plant_.reset();  // it must be initialised again
+        throw ModelError(e.what());
       }
-      if (!v_.z.allFinite()) diverged("step " + std::to_string(k) + ": measurement is not finite");
+      v_.x = plant_->x();
     }
   }
 
  private:
-  // Drops the plant (it must be initialised again) and reports the divergence; `where`
-  // is formatted by the caller while the plant still exists.
-  [[noreturn]] void diverged(const std::string& where) {
-    plant_.reset();
-    throw ModelError("simulation diverged: plant, " + where);
-  }
-
   void save_core(ByteWriter& w) const override { plant_->save(w); }
 
   void load_core(const std::string& built_params, const std::string& bytes) override {
@@ -70,12 +58,10 @@ class PlantModel final : public ScenarioModel {
       apply_params(params);
     }
     ByteReader r(bytes.data(), bytes.size());
-    plant_->load(r);
-    if (!r.done()) throw ModelError("FMU state: plant state has trailing bytes");
+    plant_->load(r);  // every field checked before any is written, to the last byte
   }
 
-  double bound_ = 0;  // |x| beyond it: diverged (set by build)
-  std::unique_ptr<Plant> plant_;
+  std::unique_ptr<SteppingPlant> plant_;
 };
 
 }  // namespace

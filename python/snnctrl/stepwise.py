@@ -21,6 +21,35 @@ from .api import _check_seed
 from .presets import load_scenario
 
 
+def _numbers(value, name):
+    """``value`` as a float vector, refusing what is not numbers.
+
+    ``np.asarray(["1.0"], dtype=float)`` would parse strings and turn booleans into 0 and
+    1; a control or measurement must be given as numbers.
+
+    Parameters
+    ----------
+    value : array_like
+        The vector as given.
+    name : str
+        Its name in the error (``u``, ``z``, ``x_true``, ``x_ref``).
+
+    Returns
+    -------
+    numpy.ndarray
+        One-dimensional float64 copy.
+
+    Raises
+    ------
+    ValueError
+        ``name: expected numbers, got ...`` for strings, booleans, objects or complex numbers.
+    """
+    a = np.asarray(value)
+    if a.dtype.kind not in "iuf":
+        raise ValueError(f"{name}: expected numbers, got {a.dtype.name} values")
+    return a.astype(float).reshape(-1)
+
+
 class _Stepper:
     """Shared parts: the scenario, the seed, state bytes and pickling."""
 
@@ -108,7 +137,7 @@ class Plant(_Stepper):
         SimulationDiverged
             When the true state leaves the scenario's divergence bound.
         """
-        return self._core.step(np.asarray(u, dtype=float).reshape(-1))
+        return self._core.step(_numbers(u, "u"))
 
     x = property(lambda self: self._core.x, doc="True state x[k].")
     z = property(lambda self: self._core.z, doc="Latest measurement.")
@@ -168,7 +197,7 @@ class Controller(_Stepper):
         -------
         numpy.ndarray
         """
-        return self._core.control(None if x_true is None else np.asarray(x_true, dtype=float).reshape(-1))
+        return self._core.control(None if x_true is None else _numbers(x_true, "x_true"))
 
     def update(self, z, u, x_ref=None):
         """Advance the estimator (or network) over one step.
@@ -187,8 +216,8 @@ class Controller(_Stepper):
         SimulationDiverged
             When the network runs away (spike cap).
         """
-        ref = None if x_ref is None else np.asarray(x_ref, dtype=float).reshape(-1)
-        self._core.update(np.asarray(z, dtype=float).reshape(-1), np.asarray(u, dtype=float).reshape(-1), ref)
+        ref = None if x_ref is None else _numbers(x_ref, "x_ref")
+        self._core.update(_numbers(z, "z"), _numbers(u, "u"), ref)
 
     x_hat = property(lambda self: self._core.x_hat, doc="Estimate.")
     P_diag = property(lambda self: self._core.P_diag, doc="Estimator covariance diagonal.")

@@ -1,4 +1,4 @@
-"""Corrupted and crafted FMU states (format 3: the bytes, then an FNV-1a checksum of them).
+"""Corrupted and crafted FMU states (format 4: the bytes, then an FNV-1a checksum of them).
 
 ``StateTarget`` holds one initialised FMU instance, a serialised state of it and the
 outputs that follow that state; ``try_state`` feeds it a byte string and classifies the
@@ -124,7 +124,7 @@ def layout(blob, fmu, spiking):
     """Named fields of a state: ``{name: (offset, length)}`` (offsets into ``blob``).
 
     Follows fmu/src/glue_state.cpp (header), scenario_model.cpp (parameters, signals) and
-    the core's save functions (plant.cpp, controllers.cpp, network.cpp).
+    the core's save functions (stepping.cpp, plant.cpp, controllers.cpp, network.cpp).
 
     Parameters
     ----------
@@ -155,6 +155,7 @@ def layout(blob, fmu, spiking):
     sized("built_parameters"), take("outputs", n_out), take("core_length", 8)
     if fmu.md.coSimulation.modelIdentifier.endswith("plant"):
         mat("plant.x"), take("plant.k", 8), take("plant.process_rng", 32), take("plant.sensor_rng", 32)
+        mat("plant.z")
     else:
         mat("controller.built_x_ref"), take("controller.k", 8), take("controller.length", 8)
         mat("controller.x_ref"), mat("controller.x_ref_prev")

@@ -94,7 +94,9 @@ def test_non_finite_estimator_is_divergence_for_every_method(method):
     # three of the five methods "succeeded" with NaN/Inf covariances and a silent network
     sc = wb("workbench-paper-code", **{"estimator.measurement_density": "R*dt", "simulation.t_final": 2.0,
                                        "simulation.t_avg": 0.0})
-    with pytest.raises(SimulationDiverged, match=r"step \d+, state \d+: estimator covariance P is not finite") as info:
+    # the estimate leaves the divergence bound (the true state's) as P blows up
+    diverged = r"step \d+, state \d+: (estimator covariance P is not finite|\|x_hat\| exceeds divergence_limit)"
+    with pytest.raises(SimulationDiverged, match=diverged) as info:
         snnctrl.simulate(sc, method, seed=0)
     assert 0 < info.value.step < 10
 

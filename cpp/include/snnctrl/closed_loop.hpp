@@ -38,13 +38,16 @@ struct SimulationResult {
 // cancels the run (std::runtime_error "cancelled").
 using Progress = std::function<bool(long, long)>;
 
+// Called about every 100 ms of a run's work whether or not a progress callback is
+// given; it stops the run by throwing (the Python binding: a pending Ctrl-C).
+using Interrupt = std::function<void()>;
+
 // keep_diverged: on divergence return the steps recorded so far, flagged as diverged,
 // instead of throwing SimulationDiverged (a comparison of methods keeps the others).
+// The loop is the stepping plant and controller's (stepping.hpp), so its rules and
+// messages are those of the step-wise API and the FMUs.
 SimulationResult simulate(const Scenario& s, const std::string& method, std::uint64_t seed,
-                          const Progress& progress = nullptr, long progress_every = 0, bool keep_diverged = false);
-
-// Throws SimulationDiverged when x, x_hat or u is not finite or |x| exceeds the limit.
-void check_divergence(const Scenario& s, const std::string& method, long k, const Vec& x, const Vec& xhat,
-                      const Vec& u);
+                          const Progress& progress = nullptr, long progress_every = 0, bool keep_diverged = false,
+                          const Interrupt& interrupt = nullptr);
 
 }  // namespace snnctrl

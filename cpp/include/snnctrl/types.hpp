@@ -25,12 +25,13 @@ class InvalidArgument : public std::invalid_argument {
   std::string parameter_;
 };
 
-// A run left the finite, bounded region: says which method, step and state.
+// A run left the finite, bounded region: says which method (or "plant": the plant of a
+// step-wise loop or plant FMU, which knows no method), step and state.
 class SimulationDiverged : public std::runtime_error {
  public:
   SimulationDiverged(const std::string& method, long step, int state, const std::string& why)
-      : std::runtime_error("simulation diverged: method '" + method + "', step " +
-                           std::to_string(step) + ", state " + std::to_string(state) + ": " + why),
+      : std::runtime_error("simulation diverged: " + (method == "plant" ? method : "method '" + method + "'") +
+                           ", step " + std::to_string(step) + ", state " + std::to_string(state) + ": " + why),
         step_(step),
         state_(state),
         why_(why) {}
