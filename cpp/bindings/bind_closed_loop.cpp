@@ -18,6 +18,14 @@ py::array view(const std::vector<T>& v, py::handle base) {
   return std::move(a);
 }
 
+// Raises a pending Python signal in the core's thread: Python's SIGINT handler only
+// records Ctrl-C, so a run that has released the GIL must ask (the core does about every
+// 100 ms of work, closed_loop.hpp Interrupt). Takes the GIL briefly.
+void check_signals() {
+  py::gil_scoped_acquire acquire;
+  if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+}
+
 }  // namespace
 
 void bind_closed_loop(py::module_& m) {
@@ -65,11 +73,11 @@ void bind_closed_loop(py::module_& m) {
         if (!progress.is_none()) {
           cb = [&progress](long k, long n) {
             py::gil_scoped_acquire acquire;
-            if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+            check_signals();
             return progress(k, n).cast<bool>();
           };
         }
-        return simulate(s, method, seed, cb, every, keep_diverged);
+        return simulate(s, method, seed, cb, every, keep_diverged, check_signals);
       },
       py::arg("scenario"), py::arg("method"), py::arg("seed"), py::arg("progress") = py::none(),
       py::arg("progress_every") = 0, py::arg("keep_diverged") = false,
