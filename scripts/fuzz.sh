@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The fuzz stage: mutated and crafted FMU states (every FMU kind, every field), mutated
+# The fuzz stage: mutated and crafted FMU states (every FMU kind, every field), step-wise
+# Plant / Controller states and pickles (every method, with and without a reference), mutated
 # scenario dicts and texts, tampered cache files; fixed seed, time budget per test file.
 #   bash scripts/fuzz.sh                       CI: seed 11, 20 s per file
 #   SNNCTRL_FUZZ_SECONDS=600 SNNCTRL_FUZZ_SEED=7 bash scripts/fuzz.sh     longer, on demand
@@ -15,7 +16,8 @@ asan_dir=${SNNCTRL_ASAN_DIR:-build/asan}
 [ -d "$asan_dir" ] && asan_dir=$(cd "$asan_dir" && pwd)  # absolute: the fuzzers change folders
 echo "== fuzz: seed $SNNCTRL_FUZZ_SEED, $SNNCTRL_FUZZ_SECONDS s per file"
 
-"$PY" -m pytest -q -s -p no:cacheprovider tests/fuzz/test_fuzz_scenarios.py tests/fuzz/test_fuzz_cache.py
+"$PY" -m pytest -q -s -p no:cacheprovider tests/fuzz/test_fuzz_scenarios.py tests/fuzz/test_fuzz_cache.py \
+  tests/fuzz/test_fuzz_stepwise_state.py
 
 if [ -e "$asan_dir/fmu_binaries/fmi2/snnctrl_plant.so" ] && [ -e "$asan_dir/fmu_binaries/fmi2/snnctrl_controller.so" ]; then  # a finished sanitizer build
   echo "== fuzz: FMU states against the sanitized FMU libraries ($asan_dir)"

@@ -183,6 +183,11 @@ void SteppingController::update(const Vec& z, const Vec& u, const Vec* x_ref) {
   } catch (const SimulationDiverged& e) {
     ++k_;  // the step it diverged at, which the instance keeps
     diverge(e.step(), e.state(), e.why());  // name the method
+  } catch (const InvalidArgument& e) {
+    // The inputs passed the checks above: the controller's own numbers failed (a finite
+    // but huge covariance whose flow overflows, found by the state fuzzer).
+    ++k_;
+    diverge(k_, -1, std::string("the estimator's numbers failed (") + e.what() + ")");
   }
   ++k_;
   long where = 0;

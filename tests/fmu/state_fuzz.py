@@ -120,11 +120,54 @@ def _i64(blob, o):
     return struct.unpack_from("<q", blob, o)[0]
 
 
+class Fields:
+    """Named fields of a state's bytes from ``offset`` on: ``fields = {name: (offset, length)}``.
+
+    The core parts (:meth:`plant`, :meth:`controller`) follow the stepping plant and
+    controller's save functions (stepping.cpp, plant.cpp, controllers.cpp, network.cpp),
+    which the FMU states and the step-wise states share.
+    """
+
+    def __init__(self, blob, offset=0):
+        self.blob, self.o, self.fields = blob, offset, {}
+
+    def take(self, name, n):
+        self.fields[name] = (self.o, n)
+        self.o += n
+
+    def sized(self, name, unit=1):
+        self.take(name, 8 + unit * _i64(self.blob, self.o))
+
+    def mat(self, name):
+        self.take(name, 16 + 8 * _i64(self.blob, self.o) * _i64(self.blob, self.o + 8))
+
+    def plant(self):
+        self.mat("plant.x"), self.take("plant.k", 8), self.take("plant.process_rng", 32)
+        self.take("plant.sensor_rng", 32), self.mat("plant.z")
+
+    def controller(self, spiking):
+        self.take("controller.k", 8), self.take("controller.length", 8)
+        self.mat("controller.x_ref"), self.mat("controller.x_ref_prev")
+        self.mat("estimator.x"), self.mat("estimator.P"), self.mat("estimator.K")
+        if spiking:
+            self.mat("controller.u"), self.mat("network.V"), self.mat("network.r"), self.mat("network.y")
+            self.sized("network.spikes", 4), self.sized("network.active", 1)
+            self.take("network.rng", 160)
+        else:
+            self.take("prediction_rng", 32)
+
+    def end(self, size):
+        """The fields, once they cover ``size`` bytes exactly."""
+        if self.o != size:
+            raise ValueError(f"state layout: {self.o} bytes parsed of {size}")
+        return self.fields
+
+
 def layout(blob, fmu, spiking):
     """Named fields of a state: ``{name: (offset, length)}`` (offsets into ``blob``).
 
     Follows fmu/src/glue_state.cpp (header), scenario_model.cpp (parameters, signals) and
-    the core's save functions (stepping.cpp, plant.cpp, controllers.cpp, network.cpp).
+    the core's save functions (:class:`Fields`).
 
     Parameters
     ----------
@@ -137,39 +180,27 @@ def layout(blob, fmu, spiking):
     md = fmu.md.modelVariables
     n_in = 8 * sum(v.causality == "input" for v in md)
     n_out = sum(8 if v.type == "Real" else 4 for v in md if v.causality == "output")
-    fields, o = {}, 0
-
-    def take(name, n):
-        nonlocal o
-        fields[name] = (o, n)
-        o += n
-
-    def sized(name, unit=1):
-        take(name, 8 + unit * _i64(blob, o))
-
-    def mat(name):
-        take(name, 16 + 8 * _i64(blob, o) * _i64(blob, o + 8))
-
-    take("magic", 8), take("format", 4), sized("guid"), take("phase", 1), take("start_time", 8)
-    take("model_length", 8), sized("parameters"), take("inputs", n_in), take("built", 1)
-    sized("built_parameters"), take("outputs", n_out), take("core_length", 8)
+    f = Fields(blob)
+    f.take("magic", 8), f.take("format", 4), f.sized("guid"), f.take("phase", 1), f.take("start_time", 8)
+    f.take("model_length", 8), f.sized("parameters"), f.take("inputs", n_in), f.take("built", 1)
+    f.sized("built_parameters"), f.take("outputs", n_out), f.take("core_length", 8)
     if fmu.md.coSimulation.modelIdentifier.endswith("plant"):
-        mat("plant.x"), take("plant.k", 8), take("plant.process_rng", 32), take("plant.sensor_rng", 32)
-        mat("plant.z")
+        f.plant()
     else:
-        mat("controller.built_x_ref"), take("controller.k", 8), take("controller.length", 8)
-        mat("controller.x_ref"), mat("controller.x_ref_prev")
-        mat("estimator.x"), mat("estimator.P"), mat("estimator.K")
-        if spiking:
-            mat("controller.u"), mat("network.V"), mat("network.r"), mat("network.y")
-            sized("network.spikes", 4), sized("network.active", 1)
-            take("network.rng", 160)
-        else:
-            take("prediction_rng", 32)
+        f.mat("controller.built_x_ref")
+        f.controller(spiking)
+    fields = f.end(len(blob) - 8)
     fields["checksum"] = (len(blob) - 8, 8)
-    if o != len(blob) - 8:
-        raise ValueError(f"state layout: {o} bytes parsed of {len(blob) - 8}")
     return fields
+
+
+def stepwise_layout(blob, plant, spiking):
+    """Named fields of a step-wise ``Plant`` / ``Controller`` state (``get_state()``):
+    the identity header (its length and text), then the core part (:class:`Fields`)."""
+    f = Fields(blob)
+    f.sized("identity")
+    f.plant() if plant else f.controller(spiking)
+    return f.end(len(blob))
 
 
 def patched(blob, offset, data, reseal=True):
