@@ -129,3 +129,27 @@ def test_the_step_wise_api_and_the_fmu_refuse_a_bad_step_counter_alike(export):
         assert any(m.endswith(f": {err.value}") for m in fmu.errors()), (str(err.value), fmu.errors())
     finally:
         fmu.close()
+
+
+def test_the_fmus_refuse_what_cannot_fit_with_the_estimate_and_allocate_nothing_per_step(export):
+    # before: a controller FMU of N = 3e8 grew to gigabytes before bad_alloc; a desired
+    # state other than the scenario's was replicated over every step unchecked
+    huge_n = Fmu(export("workbench", "snn-lqr-msif", overrides={"network.N": 300_000_000}), "controller")
+    long_run = {"simulation.t_final": 1e9}
+    moved = Fmu(export("workbench", "lqg", overrides=long_run), "controller")
+    plant = Fmu(export("workbench", plant=True, overrides=long_run), "plant")
+    try:
+        with pytest.raises(FMICallException):
+            huge_n.start()
+        assert any(re.search(r"network.N: the network needs at least [0-9.e+]+ GB of memory", m)
+                   for m in huge_n.errors()), huge_n.errors()
+        with pytest.raises(FMICallException):
+            moved.start(inputs={"x_ref": [1.0, 0.0]})
+        assert any(re.search(r"x_ref: the reference needs at least [0-9.e+]+ GB of memory", m)
+                   for m in moved.errors()), moved.errors()
+        plant.start()  # 10^11 steps: the plant keeps nothing per step
+        plant.do_step(0.0, 0.01)
+        assert np.isfinite(plant.get("z")).all()
+    finally:
+        for f in (huge_n, moved, plant):
+            f.close()
