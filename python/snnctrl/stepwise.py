@@ -11,7 +11,9 @@ environment, hardware): the core's ``Plant`` and ``Controller`` stepped in the o
         z = plant.step(u)
         ctrl.update(z, u)
 
-reproduces ``simulate(scenario, method, seed=s)`` bit for bit.
+reproduces ``simulate(scenario, method, seed=s)`` bit for bit. Both are the core's
+stepping plant and controller (cpp/include/snnctrl/stepping.hpp), which ``simulate`` and
+the FMUs wrap too: every loop rule and its message is the same in all three.
 """
 
 import numpy as np
@@ -72,7 +74,10 @@ class _Stepper:
         Raises
         ------
         ValueError
-            If the snapshot belongs to another scenario, seed or method, or is corrupt.
+            ``state: ...`` if the snapshot belongs to another scenario, seed or method, or
+            a field does not fit this object (shape, NaN, a step counter outside
+            [0, 2^53], an all-zero generator, trailing bytes, a controller state whose
+            control is not finite). The object is then unchanged.
         """
         self._core.set_state(bytes(state))
 
@@ -134,8 +139,11 @@ class Plant(_Stepper):
 
         Raises
         ------
+        ValueError
+            If ``u`` is not numbers, has the wrong size or is not finite.
         SimulationDiverged
-            When the true state leaves the scenario's divergence bound.
+            When the true state leaves the scenario's divergence bound or the measurement
+            is not finite; a diverged plant raises it again at every further step.
         """
         return self._core.step(_numbers(u, "u"))
 
@@ -196,6 +204,13 @@ class Controller(_Stepper):
         Returns
         -------
         numpy.ndarray
+
+        Raises
+        ------
+        ValueError
+            If ``x_true`` is needed and missing, or not ``nx`` finite numbers.
+        SimulationDiverged
+            When the control is not finite, or the controller has diverged.
         """
         return self._core.control(None if x_true is None else _numbers(x_true, "x_true"))
 
@@ -213,8 +228,13 @@ class Controller(_Stepper):
 
         Raises
         ------
+        ValueError
+            If an argument is not numbers, has the wrong size or is not finite.
         SimulationDiverged
-            When the network runs away (spike cap).
+            When the network runs away (spike cap), or after the update the estimate, its
+            covariance or a voltage is not finite or the estimate leaves the divergence
+            bound; a diverged controller raises it again at every further step (``k`` is
+            the step it diverged at).
         """
         ref = None if x_ref is None else _numbers(x_ref, "x_ref")
         self._core.update(_numbers(z, "z"), _numbers(u, "u"), ref)
