@@ -56,8 +56,8 @@ void run_loop(const Scenario& s, const std::string& method, std::uint64_t seed, 
   s.validate();
   check_run_memory(s);  // before anything large is allocated
   const std::shared_ptr<const Scenario> shared(std::shared_ptr<const Scenario>(), &s);  // s outlives the loop
+  SteppingPlant plant(shared, seed);  // first: at step 0 the true state is checked first, as always
   SteppingController ctrl(shared, method, seed);
-  SteppingPlant plant(shared, seed);
   InterruptPoll poll(interrupt);
   const long K = s.steps, nx = s.model.nx(), nu = s.model.nu(), nz = s.model.nz();
   r.method = method;

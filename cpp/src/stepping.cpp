@@ -75,15 +75,19 @@ void Stepper::set_state(const std::string& bytes) {
 SteppingPlant::SteppingPlant(std::shared_ptr<const Scenario> s, std::uint64_t seed)
     : Stepper(std::move(s), seed), plant_(validated(*s_), seed), bound_(divergence_bound(*s_)) {
   z_ = plant_.measure();
-  check_measurement();
+  check();  // step 0: x0 beyond a divergence_limit below 1, a non-finite z[0]
 }
 
-void SteppingPlant::check_measurement() {
+void SteppingPlant::check() {
+  const auto diverge = [&](long i, const char* why) {
+    diverged_.emplace("plant", plant_.step_index(), static_cast<int>(i), why);
+    throw *diverged_;
+  };
+  const Vec& x = plant_.x();
+  for (long i = 0; i < x.size(); ++i)
+    if (const char* why = state_divergence(x(i), bound_)) diverge(i, why);
   for (long i = 0; i < z_.size(); ++i)
-    if (!std::isfinite(z_(i))) {
-      diverged_.emplace("plant", plant_.step_index(), static_cast<int>(i), "measurement z is not finite");
-      throw *diverged_;
-    }
+    if (!std::isfinite(z_(i))) diverge(i, "measurement z is not finite");
 }
 
 const Vec& SteppingPlant::step(const Vec& u) {
@@ -91,13 +95,7 @@ const Vec& SteppingPlant::step(const Vec& u) {
   require_vector(u, s_->model.nu(), "u");
   plant_.step(u);
   z_ = plant_.measure();
-  const Vec& x = plant_.x();
-  for (long i = 0; i < x.size(); ++i)
-    if (const char* why = state_divergence(x(i), bound_)) {
-      diverged_.emplace("plant", plant_.step_index(), static_cast<int>(i), why);
-      throw *diverged_;
-    }
-  check_measurement();
+  check();
   return z_;
 }
 

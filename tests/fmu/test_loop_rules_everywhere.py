@@ -23,6 +23,7 @@ from fmu_helpers import short_scenario
 CASES = {
     "true state beyond the bound": ({"simulation.divergence_limit": 1.2, "reference.x": [60.0, 0.0]}, [60.0, 0.0]),
     "estimate beyond the bound at step 0": ({"simulation.xhat0": [1e10, 0.0]}, None),
+    "initial state beyond a bound below 1": ({"simulation.divergence_limit": 0.5}, None),
     "a huge sensor outlier": ({"faults.outliers": [{"t": 0.2, "factor": 1e300}]}, None),
 }
 METHODS = ("lqg", "lqr-msif", "snn-lqr-msif")

@@ -71,7 +71,7 @@ class SteppingPlant final : public Stepper {
 
  private:
   std::string role() const override { return "plant"; }
-  void check_measurement();  // z_ finite, else SimulationDiverged
+  void check();  // x within the bound and z finite, else SimulationDiverged (kept)
   Plant plant_;
   double bound_;
   Vec z_;
