@@ -1,6 +1,7 @@
-// Two rules of the closed loop that more than one driver of the core applies: when the
-// true state counts as diverged, and what share of the neurons was active. The engine
-// (closed_loop.cpp) and the FMU adapters (fmu/src) must agree on them to the last bit.
+// Rules of the closed loop: when the true state and the estimator count as diverged
+// (applied by the stepping plant and controller, stepping.cpp, which every entry point
+// wraps), what share of the neurons was active (the records of simulate and the FMU),
+// and the one memory estimate every entry point checks before it allocates.
 #pragma once
 #include <string>
 #include <vector>
