@@ -194,11 +194,11 @@ def test_memory_is_refused_with_the_estimate_before_allocating():
     snnctrl.Controller(big, "lqg")  # N is unused without a network
 
 
-@pytest.mark.parametrize("method", ["snn-lqg", "snn-kf+lqr"])
+@pytest.mark.parametrize("method", ["lqg", "snn-lqg", "snn-kf+lqr"])
 def test_a_finite_but_huge_covariance_diverges_instead_of_a_bare_value_error(method):
     # found by the state fuzzer: P[0, 0] = 1e308 restored, then the Kalman-Bucy flow's
     # expm raised "expm argument: contains NaN or Inf" as a ValueError from update()
-    ctrl = snnctrl.Controller(wb(), method, seed=1)
+    ctrl = snnctrl.Controller(wb(**{"estimator.kalman_update": "held"}), method, seed=1)
     state = ctrl.get_state()
     o = controller_bytes_offset(state) + 3 * 32 + 16  # x_ref, x_ref_prev, x_hat; P's header
     ctrl.set_state(state[:o] + struct.pack("<d", 1e308) + state[o + 8:])
