@@ -11,7 +11,9 @@ environment, hardware): the core's ``Plant`` and ``Controller`` stepped in the o
         z = plant.step(u)
         ctrl.update(z, u)
 
-reproduces ``simulate(scenario, method, seed=s)`` bit for bit.
+reproduces ``simulate(scenario, method, seed=s)`` bit for bit. Both are the core's
+stepping plant and controller (cpp/include/snnctrl/stepping.hpp), which ``simulate`` and
+the FMUs wrap too: every loop rule and its message is the same in all three.
 """
 
 import numpy as np
@@ -19,6 +21,35 @@ import numpy as np
 from . import _core
 from .api import _check_seed
 from .presets import load_scenario
+
+
+def _numbers(value, name):
+    """``value`` as a float vector, refusing what is not numbers.
+
+    ``np.asarray(["1.0"], dtype=float)`` would parse strings and turn booleans into 0 and
+    1; a control or measurement must be given as numbers.
+
+    Parameters
+    ----------
+    value : array_like
+        The vector as given.
+    name : str
+        Its name in the error (``u``, ``z``, ``x_true``, ``x_ref``).
+
+    Returns
+    -------
+    numpy.ndarray
+        One-dimensional float64 copy.
+
+    Raises
+    ------
+    ValueError
+        ``name: expected numbers, got ...`` for strings, booleans, objects or complex numbers.
+    """
+    a = np.asarray(value)
+    if a.dtype.kind not in "iuf":
+        raise ValueError(f"{name}: expected numbers, got {a.dtype.name} values")
+    return a.astype(float).reshape(-1)
 
 
 class _Stepper:
@@ -43,7 +74,10 @@ class _Stepper:
         Raises
         ------
         ValueError
-            If the snapshot belongs to another scenario, seed or method, or is corrupt.
+            ``state: ...`` if the snapshot belongs to another scenario, seed or method, or
+            a field does not fit this object (shape, NaN, a step counter outside
+            [0, 2^53], an all-zero generator, trailing bytes, a controller state whose
+            control is not finite). The object is then unchanged.
         """
         self._core.set_state(bytes(state))
 
@@ -105,10 +139,13 @@ class Plant(_Stepper):
 
         Raises
         ------
+        ValueError
+            If ``u`` is not numbers, has the wrong size or is not finite.
         SimulationDiverged
-            When the true state leaves the scenario's divergence bound.
+            When the true state leaves the scenario's divergence bound or the measurement
+            is not finite; a diverged plant raises it again at every further step.
         """
-        return self._core.step(np.asarray(u, dtype=float).reshape(-1))
+        return self._core.step(_numbers(u, "u"))
 
     x = property(lambda self: self._core.x, doc="True state x[k].")
     z = property(lambda self: self._core.z, doc="Latest measurement.")
@@ -167,8 +204,15 @@ class Controller(_Stepper):
         Returns
         -------
         numpy.ndarray
+
+        Raises
+        ------
+        ValueError
+            If ``x_true`` is needed and missing, or not ``nx`` finite numbers.
+        SimulationDiverged
+            When the control is not finite, or the controller has diverged.
         """
-        return self._core.control(None if x_true is None else np.asarray(x_true, dtype=float).reshape(-1))
+        return self._core.control(None if x_true is None else _numbers(x_true, "x_true"))
 
     def update(self, z, u, x_ref=None):
         """Advance the estimator (or network) over one step.
@@ -184,11 +228,16 @@ class Controller(_Stepper):
 
         Raises
         ------
+        ValueError
+            If an argument is not numbers, has the wrong size or is not finite.
         SimulationDiverged
-            When the network runs away (spike cap).
+            When the network runs away (spike cap), or after the update the estimate, its
+            covariance or a voltage is not finite or the estimate leaves the divergence
+            bound; a diverged controller raises it again at every further step (``k`` is
+            the step it diverged at).
         """
-        ref = None if x_ref is None else np.asarray(x_ref, dtype=float).reshape(-1)
-        self._core.update(np.asarray(z, dtype=float).reshape(-1), np.asarray(u, dtype=float).reshape(-1), ref)
+        ref = None if x_ref is None else _numbers(x_ref, "x_ref")
+        self._core.update(_numbers(z, "z"), _numbers(u, "u"), ref)
 
     x_hat = property(lambda self: self._core.x_hat, doc="Estimate.")
     P_diag = property(lambda self: self._core.P_diag, doc="Estimator covariance diagonal.")

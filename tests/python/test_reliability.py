@@ -95,10 +95,12 @@ def test_non_finite_estimator_is_divergence_for_every_method(method):
     # Riccati step cannot take that P0 (dt |S| |P0| = 20): refused before any run now.
     with pytest.raises(ScenarioError, match=r"simulation\.P0: too large for estimator\.integrator"):
         wb("workbench-paper-code", **{"estimator.measurement_density": "R*dt"})
-    # A covariance that overflows in the run (a process noise density of 1e200) still diverges.
+    # A covariance that overflows in the run (a process noise density of 1e200) still diverges;
+    # the estimate may leave the divergence bound (the true state's) first.
     sc = wb("workbench-paper-code", **{"noise.Q": [[1e200, 0], [0, 1e200]], "simulation.divergence_limit": 1e300,
                                        "simulation.t_final": 2.0, "simulation.t_avg": 0.0})
-    with pytest.raises(SimulationDiverged, match=r"step \d+, state \d+: estimator covariance P is not finite") as info:
+    diverged = r"step \d+, state \d+: (estimator covariance P is not finite|\|x_hat\| exceeds divergence_limit)"
+    with pytest.raises(SimulationDiverged, match=diverged) as info:
         snnctrl.simulate(sc, method, seed=0)
     assert 0 < info.value.step < 10
 
