@@ -53,4 +53,12 @@ BalancedPair balance_pair(const Mat& A, const Mat& B) {
   return out;
 }
 
+Eigen::VectorXcd balanced_eigenvalues(const Mat& M) {
+  const Vec d = riccati_balance(M, Mat::Zero(M.rows(), M.cols()), Mat::Zero(M.rows(), M.cols()));
+  Eigen::EigenSolver<Mat> es(d.cwiseInverse().asDiagonal() * M * d.asDiagonal(), false);
+  return es.eigenvalues();
+}
+
+double spectral_radius(const Mat& M) { return balanced_eigenvalues(M).cwiseAbs().maxCoeff(); }
+
 }  // namespace snnctrl

@@ -187,9 +187,7 @@ Mat van_loan_covariance(const Mat& A, const Mat& Q, double dt) {
 }
 }  // namespace
 
-double step_stiffness(const Mat& A, double dt) {
-  return Eigen::EigenSolver<Mat>(A * dt, false).eigenvalues().cwiseAbs().maxCoeff();
-}
+double step_stiffness(const Mat& A, double dt) { return spectral_radius(A * dt); }
 
 Mat process_noise_covariance(const Mat& A, const Mat& Q, double dt) {
   require_positive(dt, "dt");

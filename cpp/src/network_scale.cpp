@@ -5,6 +5,7 @@
 #include <sstream>
 #include <vector>
 
+#include "snnctrl/balance.hpp"
 #include "snnctrl/filters.hpp"
 #include "snnctrl/riccati.hpp"
 
@@ -20,8 +21,6 @@ std::string number(double v) {
   o << v;
   return o.str();
 }
-
-double spectral_radius(const Mat& M) { return Eigen::EigenSolver<Mat>(M, false).eigenvalues().cwiseAbs().maxCoeff(); }
 
 // M^(2^k), k = 0, 1, ... until it has decayed below rounding (Smith's doubling), so that
 // sum_k M^k W M^kT = doubling sums over these powers. Throws when M is not a contraction.
@@ -99,7 +98,15 @@ LqgLoop lqg_loop(const Scenario& s) {
 }
 
 Vec tolerated_jump(const Scenario& s) {
-  const LqgLoop l = lqg_loop(s);
+  const LqgLoop l = [&s] {
+    try {
+      return lqg_loop(s);
+    } catch (const InvalidArgument& e) {  // a solver's refusal: say what it was needed for
+      if (e.parameter() == "network.state_scale" || e.parameter() == "simulation.dt") throw;
+      throw InvalidArgument("network.state_scale", std::string("\"auto\" sizes the spikes for the LQG loop, and it "
+                                                               "cannot be formed: ") + e.what());
+    }
+  }();
   const Mat& C = s.model.C;
   const long n = l.Ad.rows(), nz = C.rows();
   const Mat I = Mat::Identity(n, n), Z = Mat::Zero(n, n);

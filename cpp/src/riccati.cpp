@@ -80,14 +80,6 @@ double care_relative_residual(const Mat& A, const Mat& G, const Mat& Q, const Ma
   return relative_residual(res, mag);
 }
 
-// Closed-loop eigenvalues, computed on the balanced matrix (a similarity: the same
-// eigenvalues, accurately).
-Eigen::VectorXcd balanced_eigenvalues(const Mat& M) {
-  const Vec d = riccati_balance(M, Mat::Zero(M.rows(), M.cols()), Mat::Zero(M.rows(), M.cols()));
-  Eigen::EigenSolver<Mat> es(d.cwiseInverse().asDiagonal() * M * d.asDiagonal(), false);
-  return es.eigenvalues();
-}
-
 bool all_left_half(const Eigen::VectorXcd& ev) { return (ev.real().array() < 0).all(); }
 bool all_inside_unit_circle(const Eigen::VectorXcd& ev) { return (ev.cwiseAbs().array() < 1).all(); }
 

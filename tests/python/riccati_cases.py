@@ -45,18 +45,15 @@ def problems():
     return out
 
 
-def auto_scale_scenarios():
-    """(label, Scenario) with network.state_scale = "auto" (the network_scale path)."""
-    return [(f"{name}/auto@{scale:g}", sc.with_overrides({"network.state_scale": "auto", "faults.model_scale": scale}))
-            for name, sc in scenarios() for scale in MODEL_SCALES]
-
-
 def _hex(M):
     return [float(v).hex() for v in np.asarray(M, dtype=float).ravel()]
 
 
 def solve_all():
-    """{label: hex floats of K and S, or the refusal} for every problem, and the auto state scales."""
+    """{label: hex floats of K and S, or the refusal} for every problem.
+
+    (The automatic state scale was recorded here too, until its rule changed by design:
+    docs/theory.md section 10; tests/python/test_spike_code.py checks the new one.)"""
     out = {}
     for label, A, B, Q, R in problems():
         try:
@@ -64,8 +61,6 @@ def solve_all():
             out[label] = {"K": _hex(K), "S": _hex(S)}
         except ValueError as exc:
             out[label] = {"refused": str(exc)}
-    for label, sc in auto_scale_scenarios():
-        out[label] = {"state_scale": _hex(sc.state_scale)}
     return out
 
 

@@ -100,6 +100,12 @@ def test_non_finite_estimator_is_divergence_for_every_method(method):
     sc = wb("workbench-paper-code", **{"noise.Q": [[1e200, 0], [0, 1e200]], "simulation.divergence_limit": 1e300,
                                        "simulation.t_final": 2.0, "simulation.t_avg": 0.0})
     diverged = r"step \d+, state \d+: (estimator covariance P is not finite|\|x_hat\| exceeds divergence_limit)"
+    if snnctrl.method_info(method).spiking and "kalman" in snnctrl.method_info(method).estimator:
+        # the spiking Kalman filters size their spikes from the filter's steady state, which
+        # this noise has not: refused by name before the run (docs/theory.md section 10)
+        with pytest.raises(ValueError, match="network.state_scale"):
+            snnctrl.simulate(sc, method, seed=0)
+        return
     with pytest.raises(SimulationDiverged, match=diverged) as info:
         snnctrl.simulate(sc, method, seed=0)
     assert 0 < info.value.step < 10
@@ -108,10 +114,15 @@ def test_non_finite_estimator_is_divergence_for_every_method(method):
 def test_a_lost_covariance_of_a_stiff_kalman_bucy_flow_is_divergence():
     # A stiff plant's Kalman-Bucy flow (the spiking Kalman filter's rate gain) loses P at
     # step 1 (a negative variance, or an overflow): named, never recorded as a finite run.
+    # (estimator.kalman_update = "held": the default spiking Kalman filter carries lqg's sampled
+    # update, which keeps P, and runs this plant.)
     sc = wb(**{"model.kind": "custom", "model.A": [[-1.3e5, 0.0], [0.0, -0.01]], "model.B": [[1.0], [1.0]],
                "model.C": [[1.0, 1.0]], "simulation.P0": [[3.24e-3, -6.2e-6], [-6.2e-6, 1.81e-2]]})
+    held = sc.with_overrides({"estimator.kalman_update": "held", "network.state_scale": [1.0, 1.0]})
     with pytest.raises(SimulationDiverged, match="step 1, .*estimator covariance P (has a negative variance|is not finite)"):
-        snnctrl.simulate(sc, "snn-kf+lqr", seed=11)
+        snnctrl.simulate(held, "snn-kf+lqr", seed=11)
+    r = snnctrl.simulate(sc, "snn-kf+lqr", seed=11)
+    assert np.all(np.isfinite(r.x_hat)) and np.all(r.P_diag >= 0)
 
 
 def test_infinite_measurement_is_divergence():

@@ -98,7 +98,7 @@ def solved_now():
 
 @pytest.mark.parametrize("label", sorted(json.loads(REFERENCE.read_text())))
 def test_presets_riccati_solutions_keep_their_bits(label):
-    """K, S of each preset's LQR and filter Riccati equation and the auto state scale, bit for bit
+    """K, S of each preset's LQR and filter Riccati equation, bit for bit
     as recorded from the solver before the unit-free path (tests/python/riccati_cases.py)."""
     assert solved_now()[label] == json.loads(REFERENCE.read_text())[label]
 

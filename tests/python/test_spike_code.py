@@ -139,10 +139,7 @@ def test_snn_lqg_meets_the_goal_on_the_zoo(path):
     # The goal, on 3 seeds here (docs/custom-plant.md has the 10-seed table): within
     # 1.10 x lqg on every state (mean of paired per-seed ratios) at <= 1 % of possible
     # spikes, N = 400, every network key at its default, never at the spike cap.
-    try:
-        sc = snnctrl.load_scenario(str(path))
-    except snnctrl.ScenarioError as exc:
-        pytest.xfail(f"refused when read: {exc}")  # recorded in the zoo's own tests
+    sc = snnctrl.load_scenario(str(path))  # every zoo plant is solved in its SI units
     ratios, shares = [], []
     for seed in range(3):
         base = snnctrl.simulate(sc, "lqg", seed=seed).avg_abs_state

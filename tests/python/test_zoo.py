@@ -26,19 +26,17 @@ ZOO_FILES = sorted((EXAMPLES / "zoo").glob("*.toml"))
 
 #: Zoo files the core refuses today, with the reason (each an expected failure that must
 #: start passing when the unit-independent checks land: strict xfail).
-REFUSED_TODAY = {
-    "pneumatic_cylinder": "model.B: the PBH stabilisability test's rank tolerance scales with the largest entry of "
-                          "[lambda I - A, B] (1.4e7 Pa/m here), so the controllable position mode is declared "
-                          "unreachable in Pa; the same plant in kPa loads",
-}
+# Plants the core refuses when read (stem: reason); none since the Riccati solvers and the
+# PBH test were made independent of units (docs/theory.md section 5).
+REFUSED_TODAY = {}
 
 
 #: Zoo files whose steady-state filter Riccati equation (the Kalman-Bucy CARE with the
-#: sampled noise's density R dt) the core refuses today in their own SI units: precise
-#: sensors make C^T (R dt)^-1 C large, and the test |Re lambda| < 1e-9 max|H| then
-#: catches well-separated eigenvalues. lqg still runs (its sampled filter does not need
-#: it), but state_scale = "auto" silently falls back to sqrt(P0) (docs/notes/zoo-baseline.md).
-FILTER_CARE_REFUSED_TODAY = ("flexible_spacecraft", "hidden_unstable", "maglev_ball", "mass_chain12")
+#: sampled noise's density R dt) the core refuses in their own SI units. There were four
+#: (precise sensors made C^T (R dt)^-1 C large, and an absolute imaginary-axis test caught
+#: well-separated eigenvalues; docs/notes/zoo-baseline.md); none since the solver decides
+#: by a relative residual on the balanced problem.
+FILTER_CARE_REFUSED_TODAY = ()
 
 
 def _module(name):
@@ -261,7 +259,7 @@ def test_riccati_checks_name_the_refused_equation():
     with pytest.raises(snnctrl.ScenarioError, match="network.state_scale"):
         sc.with_overrides({"noise.Q": 0.0})
     noiseless = zt.riccati_checks(sc.with_overrides({"noise.Q": 0.0, "network.state_scale": None}))
-    assert noiseless["lqr"] is None and "no stabilising solution" in noiseless["filter"]
+    assert noiseless["lqr"] is None and "no stabilising" in noiseless["filter"]
     row = zt.design_row(EXAMPLES / "zoo" / "dc_motor_load.toml", rescaled=True)
     assert row["own"] == row["rescaled"] == {"filter": None, "lqr": None}
     text = zt.markdown([], design=[row])

@@ -23,4 +23,9 @@ struct BalancedPair {
 };
 BalancedPair balance_pair(const Mat& A, const Mat& B);
 
+// Eigenvalues of M computed on its balanced form (a similarity: the same eigenvalues,
+// accurately whatever the units of its states), and their largest magnitude.
+Eigen::VectorXcd balanced_eigenvalues(const Mat& M);
+double spectral_radius(const Mat& M);
+
 }  // namespace snnctrl

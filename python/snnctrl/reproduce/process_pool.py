@@ -83,3 +83,9 @@ def stop_pool(pool, kill):
     _each(procs, lambda p: p.terminate())
     pool.shutdown(wait=not kill, cancel_futures=True)
     _each(procs, lambda p: p.join(timeout=2))
+    # Let the pool's manager thread finish closing its wake-up pipe now: at interpreter exit
+    # concurrent.futures wakes every manager thread, and a wake-up racing that close writes
+    # to a closed pipe ("Exception ignored ... Bad file descriptor").
+    manager = getattr(pool, "_executor_manager_thread", None)
+    if manager is not None:
+        manager.join(timeout=5)
