@@ -15,10 +15,14 @@ INTRO = """# Scenario files
      (cpp/src/scenario_schema.cpp); do not edit by hand -->
 
 A scenario is a TOML file with the sections below. Unknown sections or keys are errors
-that name them and list the known ones; a value of the wrong type (a string for a number,
-a number for a flag, a non-integral or out-of-range integer) is an error naming the key;
-missing keys take the defaults shown. `snnctrl scenarios NAME --copy FILE` writes a preset
-to start from.
+that name them, suggest the nearest known key (`network.lamda: did you mean 'lambda'?`,
+also for a key in the wrong section and a mistyped choice) and list the section's keys;
+a value of the wrong type (a string for a number, a number for a flag, a non-integral or
+out-of-range integer) is an error naming the key; missing keys take the defaults shown.
+`snnctrl scenarios NAME --copy FILE` writes a preset (or an example plant, `plant:NAME`,
+`zoo:NAME`: `snnctrl scenarios --plants`) to start from, `snnctrl scenarios --template
+custom --copy FILE` a commented template for a plant of your own, and
+`Scenario.save(path)` any scenario (it reads back bit for bit).
 
 Matrices (`matrix`) may be given as a number (times the identity), a list (the diagonal)
 or a list of rows, except `B`, `C`, `D`, `Dbar` and `reference.values`, which are read

@@ -9,6 +9,7 @@
 
 #include "snnctrl/scenario_io.hpp"
 #include "snnctrl/scenario_schema.hpp"
+#include "snnctrl/suggest.hpp"
 
 namespace py = pybind11;
 using namespace snnctrl;
@@ -102,6 +103,10 @@ void bind_scenario(py::module_& m) {
       .def("__repr__", [](const FieldInfo& f) { return "<FieldInfo " + f.dotted() + ">"; });
   m.def("scenario_fields", &scenario_fields, py::return_value_policy::reference,
         "Every scenario field (FieldInfo records), top-level keys first, then section by section.");
+  m.def("suggest", &suggest, py::arg("word"), py::arg("known"),
+        "The known name nearest to word (case-insensitive edit distance), or '' when none is close.");
+  m.def("short_list", &short_list, py::arg("names"), py::arg("max") = 12,
+        "The names joined by ', ', cut after max with ', ... (n more)'.");
   m.def(
       "scenario_config", [](const py::dict& config) { return to_python(complete_config(to_config(config, ""))); },
       py::arg("config"),
@@ -168,6 +173,9 @@ void bind_scenario(py::module_& m) {
           "C", [](const Scenario& s) { return s.model.C; }, "measurement matrix")
       .def_property_readonly(
           "N", [](const Scenario& s) { return s.network.N; }, "neurons of the spiking methods")
+      .def_readonly("state_names", &Scenario::state_names, "[names] states (empty: none given)")
+      .def_readonly("input_names", &Scenario::input_names, "[names] inputs (empty: none given)")
+      .def_readonly("output_names", &Scenario::output_names, "[names] outputs (empty: none given)")
       .def_property_readonly(
           "state_scale", [](const Scenario& s) { return s.network.state_scale; },
           "network coordinates x / scale (empty: none); 'auto' resolved");

@@ -1,5 +1,6 @@
 #include "snnctrl/methods.hpp"
 
+#include "snnctrl/suggest.hpp"
 #include "snnctrl/types.hpp"
 
 namespace snnctrl {
@@ -24,12 +25,11 @@ const std::vector<MethodInfo>& method_registry() {
 }
 
 const MethodInfo& method_info(const std::string& name) {
-  std::string known;
-  for (const auto& m : method_registry()) {
-    if (m.name == name) return m;
-    known += (known.empty() ? "" : ", ") + m.name;
-  }
-  throw InvalidArgument("method", "unknown method '" + name + "' (known: " + known + ")");
+  // Case-insensitive: "LQG" is lqg (callers report the entry's name).
+  for (const auto& m : method_registry())
+    if (m.name.size() == name.size() && edit_distance(m.name, name) == 0) return m;
+  throw InvalidArgument("method", did_you_mean(name, method_names()) + "unknown method '" + name + "' (known: " +
+                                      short_list(method_names()) + ")");
 }
 
 const char* architecture_name(Architecture a) {

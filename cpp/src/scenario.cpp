@@ -100,6 +100,22 @@ void Scenario::validate() const {
     require_finite(x_ref, "reference");
   }
   if (!(divergence_limit > 0)) throw InvalidArgument("simulation.divergence_limit", "must be positive");
+  const struct {
+    const std::vector<std::string>& names;
+    long n;
+    const char *key, *what;
+  } lists[] = {{state_names, nx, "names.states", "states"},
+               {input_names, nu, "names.inputs", "inputs"},
+               {output_names, nz, "names.outputs", "measurements"}};
+  for (const auto& l : lists) {
+    if (!l.names.empty() && static_cast<long>(l.names.size()) != l.n)
+      throw InvalidArgument(l.key, "expected " + std::to_string(l.n) + " names (one per " +
+                                       std::string(l.what).substr(0, std::string(l.what).size() - 1) + "), got " +
+                                       std::to_string(l.names.size()));
+    for (const auto& name : l.names)
+      for (unsigned char ch : name)
+        if (ch < 0x20 || ch == 0x7f) throw InvalidArgument(l.key, "contains a control character (e.g. a newline)");
+  }
 }
 
 Vec Scenario::reference(long k) const {

@@ -9,6 +9,7 @@
 #include "snnctrl/presets.hpp"
 #include "snnctrl/scenario_enums.hpp"
 #include "snnctrl/scenario_schema.hpp"
+#include "snnctrl/suggest.hpp"
 
 namespace snnctrl {
 
@@ -162,6 +163,15 @@ Vec vector(const ConfigValue& v, const std::string& key, long size = -1) {
   return out;
 }
 
+// A list of strings (the [names] keys); null: none given.
+std::vector<std::string> strings(const ConfigValue& v, const std::string& key) {
+  std::vector<std::string> out;
+  if (v.is_null()) return out;
+  if (!v.is(Kind::List)) throw InvalidArgument(key, "expected a list of strings, got " + describe(v));
+  for (const auto& e : v.as_list()) out.push_back(printable(text(e, key), key));
+  return out;
+}
+
 LinearModel model_of(const ConfigValue& m) {
   const auto kind = m.find("kind")->as_string();  // choices checked by complete_config
   if (kind == "double-integrator") return double_integrator();
@@ -270,13 +280,12 @@ ConfigValue complete_items(const ConfigValue& v, const FieldInfo& f) {
     const auto& e = v.as_list()[i];
     const std::string at = key + "[" + std::to_string(i) + "]";
     if (!e.is(Kind::Table)) throw InvalidArgument(at, "expected a table");
-    std::string known;
-    for (const auto& item : f.items) known += (known.empty() ? "" : ", ") + item.key;
-    for (const auto& kv : e.as_table()) {
-      bool ok = false;
-      for (const auto& item : f.items) ok = ok || item.key == kv.first;
-      if (!ok) throw InvalidArgument(at + "." + kv.first, "unknown key (known: " + known + ")");
-    }
+    std::vector<std::string> keys;
+    for (const auto& item : f.items) keys.push_back(item.key);
+    for (const auto& kv : e.as_table())
+      if (std::find(keys.begin(), keys.end(), kv.first) == keys.end())
+        throw InvalidArgument(at + "." + kv.first,
+                              did_you_mean(kv.first, keys) + "unknown key (known: " + short_list(keys) + ")");
     ConfigValue filled = ConfigValue::table();
     for (const auto& item : f.items) {
       const ConfigValue* given = e.find(item.key);
@@ -351,6 +360,9 @@ Scenario scenario_from_config(const ConfigValue& raw) {
     (std::string(key) == "D" ? n.D : n.Dbar) = m;
   }
   s.x_ref = reference_of(*c.find("reference"), nx, s.steps, s.dt);
+  s.state_names = strings(get("names", "states"), "names.states");
+  s.input_names = strings(get("names", "inputs"), "names.inputs");
+  s.output_names = strings(get("names", "outputs"), "names.outputs");
   s.noise.outliers = outliers_of(complete_items(get("faults", "outliers"), *find_field("faults", "outliers")));
   n.silencing = silencing_of(complete_items(get("faults", "silencing"), *find_field("faults", "silencing")));
   s.validate();

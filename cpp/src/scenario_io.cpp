@@ -59,6 +59,13 @@ struct Writer {
     Mat m = v;
     (*this)(key, m);
   }
+  // An optional list of strings: "key n "a" "b"", left out when empty.
+  void operator()(const char* key, std::vector<std::string>& v) {
+    if (v.empty()) return;
+    out << key << ' ' << v.size();
+    for (const auto& e : v) out << ' ' << quoted(e);
+    out << '\n';
+  }
   // A plain scalar row of the field table, under its dotted name.
   void operator()(const FieldInfo& f, Scenario& s) {
     const std::string key = f.dotted();
@@ -193,6 +200,19 @@ struct Reader {
     if (m.cols() != 1) throw InvalidArgument(key, "a vector is written as n 1");
     v = m.size() ? Vec(Eigen::Map<Vec>(m.data(), m.size())) : Vec();
   }
+  // An optional list of strings (absent: empty).
+  void operator()(const char* key, std::vector<std::string>& v) {
+    v.clear();
+    if (!fields.count(key)) return;
+    auto& t = get(key);
+    if (t.empty() || t[0].quoted) throw InvalidArgument(key, "expected a count and quoted strings");
+    const long n = to_long(t[0].text, key, 1, static_cast<long>(t.size()) - 1);
+    if (static_cast<long>(t.size()) != n + 1) throw InvalidArgument(key, "wrong number of strings");
+    for (long i = 1; i <= n; ++i) {
+      if (!t[i].quoted) throw InvalidArgument(key, "expected quoted strings");
+      v.push_back(t[i].text);
+    }
+  }
   void operator()(const FieldInfo& f, Scenario& s) {
     const std::string key = f.dotted();
     const ScalarMember& m = f.member;
@@ -231,6 +251,9 @@ void visit_fields(V& v, Scenario& s, Mat& A, Mat& B, Mat& C) {
   v("network.D", n.D);
   v("network.Dbar", n.Dbar);
   v("x_ref", s.x_ref);
+  v("names.states", s.state_names);
+  v("names.inputs", s.input_names);
+  v("names.outputs", s.output_names);
   // Every plain scalar row of the field table (scenario_schema.cpp), under section.key.
   for (const auto& f : scenario_fields())
     if (f.member) v(f, s);

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "snnctrl/scenario_enums.hpp"
+#include "snnctrl/suggest.hpp"
 #include "snnctrl/types.hpp"
 
 namespace snnctrl {
@@ -227,6 +228,14 @@ std::vector<FieldInfo> make_fields() {
             "-"),
       field("reference", "values", T::Matrix, none, "desired states at `times`, one row per time", "len(times) x nx",
             "-"),
+      field("names", "states", T::Strings, none,
+            "state names with units, e.g. `[\"angle (rad)\", \"rate (rad/s)\"]`: the run table, figures, "
+            "summary.json and the FMU's variable descriptions use them",
+            "nx", "x1, x2, ..."),
+      field("names", "inputs", T::Strings, none, "input names with units, e.g. `[\"torque (N m)\"]`", "nu",
+            "u1, u2, ..."),
+      field("names", "outputs", T::Strings, none, "measurement names with units, e.g. `[\"angle (rad)\"]`", "nz",
+            "z1, z2, ..."),
   };
   return f;
 }
@@ -242,6 +251,28 @@ std::vector<std::string> keys_of(const std::string& section) {
   for (const auto& f : scenario_fields())
     if (f.section == section) out.push_back(f.key);
   return out;
+}
+
+// "did you mean 'N'? unknown key (known in [network]: ...)": the nearest key of the section,
+// else the nearest dotted key of another section (a key in the wrong section).
+std::string unknown_key(const std::string& section, const std::string& key) {
+  std::string hint = did_you_mean(key, keys_of(section));
+  if (hint.empty()) {
+    std::vector<std::string> elsewhere, bare;
+    for (const auto& f : scenario_fields())
+      if (f.section != section && !f.section.empty()) {
+        elsewhere.push_back(f.dotted());
+        bare.push_back(f.key);
+      }
+    const std::string near = suggest(key, bare);
+    for (std::size_t i = 0; i < bare.size() && !near.empty(); ++i)
+      if (bare[i] == near) {
+        hint = "did you mean '" + elsewhere[i] + "' (in [" + elsewhere[i].substr(0, elsewhere[i].find('.')) +
+               "])? ";
+        break;
+      }
+  }
+  return hint + "unknown key (known in [" + section + "]: " + joined(keys_of(section)) + "; every key: docs/scenarios.md)";
 }
 
 bool is_choice(const ConfigValue& v, const std::vector<std::string>& choices) {
@@ -260,6 +291,7 @@ const char* field_type_name(FieldType t) {
     case T::Vector: return "vector";
     case T::Matrix: return "matrix";
     case T::Tables: return "list of tables";
+    case T::Strings: return "list of strings";
   }
   return "?";
 }
@@ -293,7 +325,8 @@ ConfigValue complete_config(const ConfigValue& raw) {
     if (!is_section && !find_field("", kv.first)) {
       auto known = keys_of("");
       known.insert(known.end(), sections.begin(), sections.end());
-      throw InvalidArgument(kv.first, "unknown top-level key or section (known: " + joined(known) + ")");
+      throw InvalidArgument(kv.first, did_you_mean(kv.first, known) + "unknown top-level key or section (known: " +
+                                          joined(known) + ")");
     }
   }
   ConfigValue out = ConfigValue::table();
@@ -302,15 +335,15 @@ ConfigValue complete_config(const ConfigValue& raw) {
     if (given && !given->is(ConfigValue::Kind::Table)) throw InvalidArgument(section, "expected a table");
     if (given)
       for (const auto& kv : given->as_table())
-        if (!find_field(section, kv.first))
-          throw InvalidArgument(section + "." + kv.first, "unknown key (known: " + joined(keys_of(section)) + ")");
+        if (!find_field(section, kv.first)) throw InvalidArgument(section + "." + kv.first, unknown_key(section, kv.first));
     ConfigValue merged = ConfigValue::table();
     for (const auto& f : scenario_fields()) {
       if (f.section != section) continue;
       const ConfigValue* v = given ? given->find(f.key) : nullptr;
       if (!v && f.required) throw InvalidArgument(f.dotted(), "required but missing");
       if (v && !f.choices.empty() && !is_choice(*v, f.choices))
-        throw InvalidArgument(f.dotted(), (v->is(ConfigValue::Kind::String) ? "'" + v->as_string() + "'"
+        throw InvalidArgument(f.dotted(), (v->is(ConfigValue::Kind::String) ? did_you_mean(v->as_string(), f.choices) +
+                                                                                  "'" + v->as_string() + "'"
                                                                             : std::string("a ") + kind_name(v->kind())) +
                                               " is not one of " + joined(f.choices));
       merged.set(f.key, v ? *v : f.default_value);

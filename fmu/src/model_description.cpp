@@ -87,6 +87,27 @@ const char* causality_name(Causality c) {
   return "";
 }
 
+// The scenario's [names] of a vector's elements (states, inputs or measurements), or none.
+const std::vector<std::string>* element_names(const Variable& v, const Scenario& s) {
+  if (v.ndims != 1) return nullptr;
+  const auto* n = v.spec->rows == Size::Nx ? &s.state_names : v.spec->rows == Size::Nu ? &s.input_names : &s.output_names;
+  return n->size() == v.size() ? n : nullptr;
+}
+
+// ", element 2" or, with [names], ", element 2: rate (rad/s)".
+std::string element_text(const Variable& v, const Scenario& s, std::size_t i) {
+  const auto* n = element_names(v, s);
+  return ", element " + std::to_string(i + 1) + (n ? ": " + (*n)[i] : std::string());
+}
+
+// FMI 3's array description with the element names, "...; elements: a, b".
+std::string array_description(const Variable& v, const Scenario& s) {
+  std::string d = v.spec->description;
+  if (const auto* n = element_names(v, s))
+    for (std::size_t i = 0; i < n->size(); ++i) d += (i ? ", " : "; elements: ") + (*n)[i];
+  return d;
+}
+
 bool is_param(const Variable& v) {
   return v.causality == Causality::Parameter || v.causality == Causality::CalculatedParameter;
 }
@@ -179,7 +200,7 @@ struct Writer {
         const std::string start = start_of(v, values, i);
         out << "    <!-- " << index << " --><ScalarVariable "
             << common_attributes(vec ? element_name(v, i) : v.name, v.vr + static_cast<unsigned>(i),
-                                 vec ? std::string(v.spec->description) + ", element " + std::to_string(i + 1)
+                                 vec ? std::string(v.spec->description) + element_text(v, s, i)
                                      : std::string(v.spec->description),
                                  v)
             << "><" << type << (start.empty() ? "" : " start=" + quote(start))
@@ -213,7 +234,7 @@ struct Writer {
         const std::string e = start_of(v, values, i);
         if (!e.empty()) start += (j ? " " : "") + e;
       }
-      out << "    <" << tag << " " << common_attributes(v.name, v.vr, v.spec->description, v)
+      out << "    <" << tag << " " << common_attributes(v.name, v.vr, array_description(v, s), v)
           << (start.empty() ? "" : " start=" + quote(start));
       if (v.ndims == 0) {
         out << "/>\n";

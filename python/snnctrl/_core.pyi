@@ -79,6 +79,12 @@ class Scenario:
     @property
     def N(self) -> int: ...
     @property
+    def state_names(self) -> list[str]: ...
+    @property
+    def input_names(self) -> list[str]: ...
+    @property
+    def output_names(self) -> list[str]: ...
+    @property
     def state_scale(self) -> NDArray[np.float64]: ...
 
 
@@ -240,6 +246,12 @@ def clohessy_wiltshire(mu: float, orbit_radius: float, variant: str) -> tuple[ND
 
 def scenario_fields() -> list[FieldInfo]:
     """Every scenario field (FieldInfo records), top-level keys first, then section by section."""
+
+def suggest(word: str, known: collections.abc.Sequence[str]) -> str:
+    """The known name nearest to word (case-insensitive edit distance), or '' when none is close."""
+
+def short_list(names: collections.abc.Sequence[str], max: int = ...) -> str:
+    """The names joined by ', ', cut after max with ', ... (n more)'."""
 
 def scenario_config(config: dict) -> Any:
     """The nested dict with every section and key, defaults filled in; ValueError naming an unknown or missing key."""

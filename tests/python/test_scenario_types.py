@@ -40,12 +40,12 @@ def test_wrong_types_name_the_key(over, needle):
         wb(**over)
 
 
-def test_unknown_keys_list_the_known_ones():
-    with pytest.raises(ScenarioError, match=r"network\.lamda: unknown key \(known: N, lambda"):
+def test_unknown_keys_suggest_and_list_the_known_ones():
+    with pytest.raises(ScenarioError, match=r"network\.lamda: did you mean 'lambda'\? unknown key \(known in \[network\]: N, lambda"):
         snnctrl.Scenario({**wb().config, "network": {"lamda": 1}})
     with pytest.raises(ScenarioError, match=r"bogus: unknown top-level key or section \(known: name, description, model"):
         snnctrl.Scenario({**wb().config, "bogus": {}})
-    with pytest.raises(ScenarioError, match="override 'network.lamda': unknown key"):
+    with pytest.raises(ScenarioError, match="override 'network.lamda': did you mean 'network.lambda'\\? unknown key"):
         wb(**{"network.lamda": 1})
 
 
@@ -102,7 +102,8 @@ def test_field_table_covers_the_config():
     assert fields == {f"{s}.{k}" for s, keys in config.items() if isinstance(keys, dict) for k in keys} | {
         "name", "description"}
     for f in _core.scenario_fields():
-        assert f.doc and f.type in ("float", "int", "bool", "string", "enum", "vector", "matrix", "list of tables")
+        assert f.doc and f.type in ("float", "int", "bool", "string", "enum", "vector", "matrix", "list of tables",
+                                    "list of strings")
         assert not (f.required and f.default is not None)
 
 

@@ -121,6 +121,8 @@ struct Scenario {
   double divergence_limit = 1e8;
   TruthConfig truth;
   Vec u_max;  // per-input limit of the applied control (> 0); empty: unbounded
+  // Optional names with units ([names]): empty, or one per state, input, measurement.
+  std::vector<std::string> state_names, input_names, output_names;
 
   // Throws InvalidArgument naming the first bad parameter.
   void validate() const;

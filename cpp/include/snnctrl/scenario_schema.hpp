@@ -11,7 +11,7 @@
 
 namespace snnctrl {
 
-enum class FieldType { Float, Int, Bool, String, Enum, Vector, Matrix, Tables };
+enum class FieldType { Float, Int, Bool, String, Enum, Vector, Matrix, Tables, Strings };
 
 // The Scenario member a plain scalar row fills (Float, Int, Bool, Enum). The loader
 // (scenario_build.cpp) and the text form (scenario_io.cpp) handle every row that has one
@@ -41,7 +41,7 @@ struct FieldInfo {
   std::string dotted() const { return section.empty() ? key : section + "." + key; }
 };
 
-// "float", "int", "bool", "string", "enum", "vector", "matrix", "list of tables".
+// "float", "int", "bool", "string", "enum", "vector", "matrix", "list of tables", "list of strings".
 const char* field_type_name(FieldType t);
 
 // Every field, top-level keys first, then section by section.
