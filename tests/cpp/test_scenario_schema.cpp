@@ -87,7 +87,12 @@ TEST(ScenarioSchema, WrongTypesNameTheKey) {
             "network.lambda: expected a number, got string '1e3'");
   EXPECT_EQ(error_of(with(wb, "network", "spike_mode", CV::string("dirac"))),
             "network.spike_mode: 'dirac' is not one of impulse, paper-code");
-  EXPECT_EQ(error_of(with(wb, "network", "lamda", CV::real(1))).rfind("network.lamda: unknown key (known: N,", 0), 0u);
+  EXPECT_EQ(error_of(with(wb, "network", "lamda", CV::real(1)))
+                .rfind("network.lamda: did you mean 'lambda'? unknown key (known in [network]: N,", 0),
+            0u);
+  EXPECT_EQ(error_of(with(wb, "simulation", "N", CV::real(1))).rfind("simulation.N: did you mean 'network.N'", 0), 0u);
+  EXPECT_EQ(error_of(with(wb, "network", "spike_mode", CV::string("Impulse"))),
+            "network.spike_mode: did you mean 'impulse'? 'Impulse' is not one of impulse, paper-code");
   EXPECT_EQ(error_of(with(wb, "bogus", "x", CV::real(1))).rfind("bogus: unknown top-level key", 0), 0u);
   CV missing = workbench();
   missing.as_table().erase(missing.as_table().begin() + 2);  // simulation
@@ -120,7 +125,7 @@ TEST(ScenarioSchema, FlatBIsOneColumn) {
 
 TEST(ScenarioSchema, TableCoversEverySection) {
   const auto sections = scenario_sections();
-  EXPECT_EQ(sections.size(), 8u);
+  EXPECT_EQ(sections.size(), 9u);  // ... reference, names
   for (const auto& f : scenario_fields()) {
     EXPECT_FALSE(f.doc.empty()) << f.dotted();
     if (f.type == FieldType::Enum) EXPECT_FALSE(f.choices.empty()) << f.dotted();
