@@ -7,7 +7,9 @@ can override single keys.
 """
 
 import copy
+import math
 import pathlib
+import re
 
 import numpy as np
 
@@ -154,13 +156,70 @@ class Scenario:
         """
         cfg = copy.deepcopy(self.config)
         for dotted, value in overrides.items():
-            section, _, key = dotted.partition(".")
-            if not key or dotted not in FIELDS:
-                raise ScenarioError(f"override {dotted!r}: unknown key (known: {', '.join(FIELDS)})")
-            cfg[section][key] = value
+            section, _, key = str(dotted).partition(".")
+            if dotted not in FIELDS:
+                raise ScenarioError(f"override {dotted!r}: {_unknown_override(str(dotted))}")
+            if key:
+                cfg[section][key] = value
+            else:
+                cfg[section] = value
         return Scenario(cfg, source=f"{self.source} (overridden)")
 
+    def to_toml(self, defaults=False):
+        """The scenario as TOML text that :func:`~snnctrl.load_scenario` reads back to the same scenario.
+
+        Floats are written with Python's ``repr`` (the shortest text that reads back to the
+        same double), so the reloaded scenario has the same core text
+        (:meth:`to_text`) and simulates bit for bit alike.
+
+        Parameters
+        ----------
+        defaults : bool, optional
+            Also write the keys that hold their default value (default: only the
+            required keys and those that differ from the defaults).
+
+        Returns
+        -------
+        str
+        """
+        return _toml_text(self.config, defaults, self.source)
+
+    def save(self, path, defaults=False):
+        """Write :meth:`to_toml` to a file.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path
+            The ``.toml`` file to write (its folder must exist).
+        defaults : bool, optional
+            As for :meth:`to_toml`.
+
+        Returns
+        -------
+        pathlib.Path
+            The written file, for ``load_scenario(sc.save("p.toml"))``.
+
+        Raises
+        ------
+        ScenarioError
+            When ``path`` does not end in ``.toml`` (``load_scenario`` would not read it as a file).
+        """
+        path = pathlib.Path(path)
+        if path.suffix != ".toml":
+            raise ScenarioError(f"path: must end in .toml, got {str(path)!r}")
+        path.write_text(self.to_toml(defaults), encoding="utf-8")
+        return path
+
     name = property(lambda self: self.config["name"], doc="Scenario name.")
+    kind = property(lambda self: self.config["model"]["kind"], doc='Model kind ("custom", "clohessy-wiltshire", ...).')
+    state_names = property(lambda self: self.config["names"]["states"],
+                           doc="``[names] states`` (list of str), or None when not given.")
+    input_names = property(lambda self: self.config["names"]["inputs"],
+                           doc="``[names] inputs`` (list of str), or None when not given.")
+    output_names = property(lambda self: self.config["names"]["outputs"],
+                            doc="``[names] outputs`` (list of str), or None when not given.")
+    nu = property(lambda self: self._core.nu, doc="Number of inputs.")
+    nz = property(lambda self: self._core.nz, doc="Number of measurements.")
     dt = property(lambda self: self._core.dt, doc="Step length in seconds.")
     steps = property(lambda self: self._core.steps, doc="Number of steps of a run (the core's round(t_final / dt)).")
     t_avg = property(lambda self: self._core.t_avg, doc="Start of the averaging window for the averaged errors (s).")
@@ -202,3 +261,85 @@ class Scenario:
 
     def __repr__(self):
         return f"Scenario({self.name!r}, dt={self.dt}, steps={self.steps}, nx={self.nx})"
+
+
+def _unknown_override(dotted):
+    """The message of an unknown override key: the suggestion first, then the section's keys."""
+    section, _, key = dotted.partition(".")
+    sections = sorted({f.section for f in _core.scenario_fields() if f.section})
+    near = _core.suggest(dotted, list(FIELDS))
+    if not near and key:  # the key alone, in any section (a key in the wrong section)
+        bare = [f.key for f in _core.scenario_fields()]
+        k = _core.suggest(key, bare)
+        near = next((f.dotted for f in _core.scenario_fields() if f.key == k), "") if k else ""
+    hint = f"did you mean {near!r}? " if near else ""
+    if section in sections:
+        keys = [f.key for f in _core.scenario_fields() if f.section == section]
+        return f"{hint}unknown key (known in [{section}]: {', '.join(keys)}; every key: docs/scenarios.md)"
+    return (f"{hint}unknown key (give 'section.key' with a section of {', '.join(sections)}; "
+            "every key: docs/scenarios.md)")
+
+
+_BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
+
+
+def _toml_key(key):
+    return key if _BARE_KEY.match(key) else _toml_string(key)
+
+
+def _toml_string(s):
+    """A TOML basic string: backslash, quote and control characters escaped."""
+    out = []
+    for ch in s:
+        if ch in '"\\':
+            out.append("\\" + ch)
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            out.append(f"\\u{ord(ch):04X}")
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
+
+
+def _toml_value(v, where):
+    """One TOML value; floats by repr (exact), lists nested, tables inline."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "nan"
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(v, str):
+        return _toml_string(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(e, where) for e in v) + "]"
+    if isinstance(v, dict):
+        items = [f"{_toml_key(k)} = {_toml_value(e, where)}" for k, e in v.items() if e is not None]
+        return "{" + ", ".join(items) + "}"
+    raise ScenarioError(f"{where}: cannot write a value of type {type(v).__name__} to TOML")
+
+
+def _toml_text(config, defaults, source):
+    """The TOML text of a completed config (the core's table gives the order and the defaults)."""
+    fields = _core.scenario_fields()
+    keep = {}
+    for f in fields:
+        section = config if not f.section else config.get(f.section, {})
+        v = section.get(f.key)
+        if v is None:
+            continue
+        text = _toml_value(v, f.dotted)
+        # the same text as the default reads back to the same value (repr tells -0.0 from 0.0, 1 from 1.0)
+        if not defaults and not f.required and f.default is not None and text == _toml_value(f.default, f.dotted):
+            continue
+        keep.setdefault(f.section, []).append((f.key, text))
+    origin = "".join(c if c.isprintable() else " " for c in str(source))
+    lines = [f"# snnctrl scenario, written by Scenario.to_toml (from {origin})"]
+    for key, text in keep.pop("", []):
+        lines.append(f"{_toml_key(key)} = {text}")
+    for section, items in keep.items():
+        lines += ["", f"[{section}]"] + [f"{_toml_key(k)} = {t}" for k, t in items]
+    return "\n".join(lines) + "\n"
