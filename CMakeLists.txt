@@ -62,6 +62,9 @@ if(SNNCTRL_BUILD_PYTHON)
   endif()
   target_link_libraries(_core PRIVATE snnctrl_fmu_adapter)
   install(TARGETS _core DESTINATION snnctrl)
+  # The example plants as package data, read by name ("plant:cartpole", "zoo:mass_chain12"):
+  # examples/plants and examples/zoo themselves, installed, not copied into the sources.
+  install(DIRECTORY examples/plants examples/zoo DESTINATION snnctrl/examples FILES_MATCHING PATTERN "*.toml")
 endif()
 
 if(SNNCTRL_BUILD_TESTS)

@@ -6,7 +6,7 @@ numpy arrays and TOML scenarios for it, and adds the CLI, plots and reports.
 
 from .api import decoders, lqr, method_info, methods, simulate
 from .errors import ScenarioError, SimulationDiverged
-from .presets import load_scenario, preset_names, preset_text
+from .presets import example_names, load_scenario, preset_names, preset_text
 from .results import SimulationResult
 from .scenario import Scenario
 from .stepwise import Controller, Plant
@@ -15,6 +15,6 @@ from .systems import LinearSystem, clohessy_wiltshire, double_integrator, mean_m
 __version__ = "0.1.0"
 
 __all__ = [
-    "Controller", "LinearSystem", "Plant", "Scenario", "ScenarioError", "clohessy_wiltshire", "double_integrator", "mean_motion", "SimulationDiverged", "SimulationResult", "decoders", "load_scenario",
+    "Controller", "LinearSystem", "Plant", "Scenario", "ScenarioError", "clohessy_wiltshire", "double_integrator", "mean_motion", "SimulationDiverged", "SimulationResult", "decoders", "example_names", "load_scenario",
     "lqr", "method_info", "methods", "preset_names", "preset_text", "simulate", "__version__",
 ]
