@@ -55,7 +55,7 @@ def method_info(name):
     Parameters
     ----------
     name : str
-        One of :func:`methods`.
+        One of :func:`methods`, in any case.
 
     Returns
     -------
@@ -67,7 +67,7 @@ def method_info(name):
     Raises
     ------
     ValueError
-        For an unknown name (the message lists the known ones).
+        For an unknown name (the message suggests the nearest and lists the known ones).
     """
     return _core.method_info(name)
 
@@ -87,7 +87,7 @@ def simulate(scenario, method, seed=0, progress=None, keep_diverged=False):
     scenario : str, pathlib.Path or Scenario
         Preset name, TOML path or scenario object.
     method : str
-        One of :func:`methods`.
+        One of :func:`methods`, in any case (``"LQG"`` runs and is reported as ``"lqg"``).
     seed : int, optional
         Seed of every random stream of the run (plant, sensor, network noise,
         decoders, silencing). The same seed gives the same arrays, bit for bit, and
@@ -113,7 +113,7 @@ def simulate(scenario, method, seed=0, progress=None, keep_diverged=False):
     """
     sc = load_scenario(scenario)
     seed = _check_seed(seed)
-    _core.method_info(method)  # ValueError naming the known methods
+    method = _core.method_info(method).name  # any case ("LQG" is lqg); ValueError naming the known methods
     every = max(1, sc.steps // 100) if progress is not None else 0
     raw = _core.simulate(sc._core, method, seed, progress, every, bool(keep_diverged))
     return SimulationResult(raw, sc.t_avg, sc.dt)

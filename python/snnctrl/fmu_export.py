@@ -85,6 +85,7 @@ def export_fmu(scenario, path, method="snn-lqr-msif", plant=False, fmi_version=2
 
     sc = load_scenario(scenario)
     kind = "plant" if plant else "controller"
+    method = method if plant else _core.method_info(method).name  # any case ("LQG" is lqg)
     if fmi_version not in _PLATFORM_DIR:
         raise ValueError(f"fmi_version: must be 2 or 3, got {fmi_version!r}")
     guid = "{" + str(uuid.uuid4()) + "}"

@@ -1,4 +1,7 @@
-"""Readable state names of a scenario's model (shared by tables and figures)."""
+"""Readable names of a scenario's states, inputs and outputs (shared by tables, figures, summary.json).
+
+A scenario's ``[names]`` section wins; the presets' models have built-in names.
+"""
 
 _BY_KIND = {
     "clohessy-wiltshire": ["x (m)", "y (m)", "z (m)", "vx (m/s)", "vy (m/s)", "vz (m/s)"],
@@ -20,8 +23,13 @@ def _names(table, scenario):
     return list(names) if names and len(names) == scenario.nx else None
 
 
+def _given(scenario, which):
+    names = scenario.config.get("names", {}).get(which)
+    return list(names) if names else None
+
+
 def state_labels(scenario):
-    """Readable state names for the presets' models (``x1, x2, ...`` for others).
+    """Readable state names: the scenario's ``[names] states``, the presets' models' own, else ``x1, x2, ...``.
 
     Parameters
     ----------
@@ -31,7 +39,49 @@ def state_labels(scenario):
     -------
     list of str
     """
-    return _names(_BY_KIND, scenario) or [f"x{i + 1}" for i in range(scenario.nx)]
+    return _given(scenario, "states") or _names(_BY_KIND, scenario) or [f"x{i + 1}" for i in range(scenario.nx)]
+
+
+def input_labels(scenario):
+    """Input names: the scenario's ``[names] inputs``, else ``u1, u2, ...``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+
+    Returns
+    -------
+    list of str
+    """
+    return _given(scenario, "inputs") or [f"u{i + 1}" for i in range(scenario.nu)]
+
+
+def output_labels(scenario):
+    """Measurement names: the scenario's ``[names] outputs``, else ``z1, z2, ...``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+
+    Returns
+    -------
+    list of str
+    """
+    return _given(scenario, "outputs") or [f"z{i + 1}" for i in range(scenario.nz)]
+
+
+def effort_name(scenario):
+    """What the integral of ``|u|`` is called: ``"delta-v"`` for the orbit model, else ``"control effort"``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+
+    Returns
+    -------
+    str
+    """
+    return "delta-v" if scenario.config["model"]["kind"] == "clohessy-wiltshire" else "control effort"
 
 
 def state_axis_labels(scenario):
@@ -45,4 +95,4 @@ def state_axis_labels(scenario):
     -------
     list of str
     """
-    return _names(_AXIS_BY_KIND, scenario) or state_labels(scenario)
+    return _given(scenario, "states") or _names(_AXIS_BY_KIND, scenario) or state_labels(scenario)

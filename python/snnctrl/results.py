@@ -126,7 +126,8 @@ class SimulationResult:
 
     @property
     def delta_v(self):
-        """Propellant use per input axis, ``sum_k |u_k,i| dt`` (m/s for accelerations)."""
+        """Propellant use per input axis, ``sum_k |u_k,i| dt`` (m/s for accelerations; the control effort
+        of other plants, :attr:`control_effort`)."""
         return np.sum(np.abs(self.u[:-1]), axis=0) * (self.t[1] - self.t[0])
 
     @property
@@ -135,21 +136,40 @@ class SimulationResult:
         return float(np.sum(np.linalg.norm(self.u[:-1], axis=1)) * (self.t[1] - self.t[0]))
 
     @property
+    def control_effort(self):
+        """Control effort per input, ``sum_k |u_k,i| dt`` (the integral of ``|u_i|``; :attr:`delta_v` of an orbit)."""
+        return self.delta_v
+
+    @property
+    def control_effort_total(self):
+        """Total control effort, ``sum_k ||u_k|| dt`` (the integral of ``|u|``)."""
+        return self.delta_v_total
+
+    @property
     def saturated_share(self):
         """Share of the steps whose applied control was clipped to ``controller.u_max`` (NaN: no step)."""
         return self.saturated_steps / self.steps if self.steps else float("nan")
 
-    def summary(self):
+    def summary(self, effort="delta-v"):
         """Metrics as a JSON-ready dictionary.
+
+        Parameters
+        ----------
+        effort : {"delta-v", "control effort"}, optional
+            The name of the integral of ``|u|`` (:func:`snnctrl.labels.effort_name`):
+            keys ``delta_v``, ``delta_v_total`` or ``control_effort``, ``control_effort_total``.
 
         Returns
         -------
         dict
         """
+        if effort not in ("delta-v", "control effort"):
+            raise ValueError(f"effort: must be 'delta-v' or 'control effort', got {effort!r}")
+        key = effort.replace("-", "_").replace(" ", "_")
         if self.diverged is not None:  # averages over a run that stopped early mean nothing
             return {"diverged": dict(self.diverged), "steps_recorded": int(self.t.size)}
         out = {"avg_abs_state": self.avg_abs_state.tolist(), "avg_abs_est_error": self.avg_abs_est_error.tolist(),
-               "delta_v": self.delta_v.tolist(), "delta_v_total": self.delta_v_total,
+               key: self.delta_v.tolist(), f"{key}_total": self.delta_v_total,
                "saturated_share": self.saturated_share, "wall_s": self.wall_seconds}
         if self.is_spiking:
             out.update(spike_fraction=self.spike_fraction, max_active_fraction=self.max_active_fraction,

@@ -9,36 +9,98 @@ from . import _core
 from .api import methods as all_methods
 from .api import simulate
 from .energy import result_per_step
-from .labels import state_labels
+from .labels import effort_name, input_labels, output_labels, state_labels
 from .presets import load_scenario
 from .progress import ProgressBar
 
-#: Methods ``snnctrl run`` uses when none are given (the registry's default-run ones).
+#: Methods ``snnctrl run`` uses on the presets when none are given (the registry's default-run ones:
+#: the paper's comparison).
 DEFAULT_METHODS = tuple(m.name for m in _core.method_registry() if m.in_default_run)
 
+#: Methods ``snnctrl run`` uses on a custom plant (``model.kind = "custom"``) when none are given:
+#: the registry's Kalman-gain methods, which work on any stabilisable, detectable plant.
+CUSTOM_DEFAULT_METHODS = tuple(m.name for m in _core.method_registry() if m.estimator == "kalman")
 
-def parse_methods(text):
-    """Split a comma-separated method list and check every name.
+
+def default_methods(scenario=None):
+    """The methods ``snnctrl run`` compares when ``--methods`` is not given.
 
     Parameters
     ----------
-    text : str or None
-        ``"m1,m2"``; None means :data:`DEFAULT_METHODS`.
+    scenario : Scenario, optional
+        A custom plant gets :data:`CUSTOM_DEFAULT_METHODS`, the presets' models (and no
+        scenario) :data:`DEFAULT_METHODS`.
 
     Returns
     -------
     list of str
     """
+    custom = scenario is not None and scenario.config["model"]["kind"] == "custom"
+    return list(CUSTOM_DEFAULT_METHODS if custom else DEFAULT_METHODS)
+
+
+def default_fmu_method(scenario):
+    """The method ``snnctrl export-fmu`` exports when ``--method`` is not given.
+
+    Parameters
+    ----------
+    scenario : Scenario
+
+    Returns
+    -------
+    str
+        ``"snn-lqg"`` for a custom plant, ``"snn-lqr-msif"`` (the paper's) for the presets' models.
+    """
+    return "snn-lqg" if scenario.config["model"]["kind"] == "custom" else "snn-lqr-msif"
+
+
+def canonical_method(name, option="method"):
+    """A method name as the registry spells it (case-insensitive: ``"LQG"`` is ``"lqg"``).
+
+    Parameters
+    ----------
+    name : str
+        A method name in any case.
+    option : str, optional
+        The parameter or option that named it, for the message.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ValueError
+        ``"OPTION: did you mean 'lqg'? unknown method ..."`` for an unknown name.
+    """
+    try:
+        return _core.method_info(str(name)).name
+    except ValueError as exc:
+        msg = str(exc)
+        raise ValueError(option + msg[len("method"):] if msg.startswith("method:") else f"{option}: {msg}") from None
+
+
+def parse_methods(text, scenario=None):
+    """Split a comma-separated method list and check every name (case-insensitive).
+
+    Parameters
+    ----------
+    text : str or None
+        ``"m1,m2"``; None means :func:`default_methods` of ``scenario``.
+    scenario : Scenario, optional
+        Chooses the default list.
+
+    Returns
+    -------
+    list of str
+        The registry's spelling of each name.
+    """
     if text is None:
-        return list(DEFAULT_METHODS)
+        return default_methods(scenario)
     names = [m.strip() for m in text.split(",") if m.strip()]
     if not names:
         raise ValueError("--methods: give at least one method")
-    known = all_methods()
-    bad = [m for m in names if m not in known]
-    if bad:
-        raise ValueError(f"--methods: unknown method(s) {', '.join(bad)} (known: {', '.join(known)})")
-    return names
+    return list(dict.fromkeys(canonical_method(m, "--methods") for m in names))
 
 
 def run_methods(scenario, methods, seed=0, show_progress=True):
@@ -91,14 +153,16 @@ def format_table(scenario, results, state_names=None):
     names = state_names or state_labels(scenario)
     methods = list(results)
     width = max(12, *(len(m) + 2 for m in methods))
+    effort = effort_name(scenario)
+    first = max(10, *(len(n) + 1 for n in names), len(effort) + 1)
 
     def row(label, cell, fmt, only=lambda r: r.diverged is None):
         """One table line: ``fmt`` of ``cell(result)`` where ``only(result)``, else '-'."""
-        return f"{label:10s}" + "".join(
+        return f"{label:{first}s}" + "".join(
             format(cell(results[m]), f">{width}{fmt}") if only(results[m]) else f"{'-':>{width}s}" for m in methods)
 
     lines = [f"Averaged |x| for t >= {scenario.t_avg:g} s ({scenario.name})",
-             f"{'state':10s}" + "".join(f"{m:>{width}s}" for m in methods)]
+             f"{'state':{first}s}" + "".join(f"{m:>{width}s}" for m in methods)]
     for i, name in enumerate(names):
         lines.append(row(name, lambda r: r.avg_abs_state[i], ".4g"))
     diverged = [m for m in methods if results[m].diverged is not None]
@@ -107,7 +171,7 @@ def format_table(scenario, results, state_names=None):
     if any(results[m].is_spiking for m in methods):
         lines.append(row("spikes %", lambda r: 100 * r.spike_fraction, ".3g",
                          lambda r: r.is_spiking and r.diverged is None))
-    lines.append(row("delta-v", lambda r: r.delta_v_total, ".4g"))
+    lines.append(row(effort, lambda r: r.delta_v_total, ".4g"))
     if any(r.saturated_steps for r in results.values()):
         lines.append(row("saturated", lambda r: f"{100 * r.saturated_share:.3g}%", "s"))
     lines.append(row("wall s", lambda r: r.wall_seconds, ".3g", lambda r: True))
@@ -144,7 +208,9 @@ def save_outputs(out_dir, scenario, seed, results, figures=True):
     summary.write_text(json.dumps({
         "scenario": scenario.name, "source": scenario.source, "seed": int(seed), "dt": scenario.dt,
         "steps": scenario.steps, "t_avg": scenario.t_avg, "lqr_gain": np.asarray(first.lqr_gain).tolist(),
-        "methods": {m: r.summary() for m, r in results.items()},
+        "names": {"states": state_labels(scenario), "inputs": input_labels(scenario),
+                  "outputs": output_labels(scenario)},
+        "methods": {m: r.summary(effort_name(scenario)) for m, r in results.items()},
         "energy_per_step": {m: result_per_step(scenario, r) for m, r in results.items()}}, indent=2))
     written.append(summary)
     keys = ("t", "x", "x_hat", "u", "z", "P_diag", "spike_steps", "spike_neurons", "active_fraction")

@@ -149,7 +149,7 @@ class Controller(_Stepper):
 
     def __init__(self, scenario, method, seed=0):
         self._init(scenario, seed)
-        _core.method_info(method)  # ValueError naming the known methods
+        method = _core.method_info(method).name  # any case ("LQG" is lqg); ValueError naming the known methods
         self.method = method
         self._core = _core.StepController(self.scenario._core, method, self.seed)
 

@@ -7,6 +7,7 @@ from . import add_scenario_argument
 from .destinations import writable_file
 from ..fmu_export import FMU_METHODS, export_fmu
 from ..presets import load_scenario
+from ..runner import canonical_method, default_fmu_method
 
 
 def register(sub):
@@ -26,8 +27,9 @@ def register(sub):
     add_scenario_argument(p)
     p.add_argument("-o", "--output", metavar="FILE.fmu",
                    help="output file (default: <scenario>-<method>.fmu or <scenario>-plant.fmu)")
-    p.add_argument("--method", default="snn-lqr-msif", choices=FMU_METHODS,
-                   help="controller method (default snn-lqr-msif)")
+    p.add_argument("--method", default=None, metavar="METHOD",
+                   help=f"controller method, any case: {', '.join(FMU_METHODS)} (default: snn-lqg for a custom "
+                        "plant, snn-lqr-msif for the presets' models)")
     p.add_argument("--plant", action="store_true", help="export the plant instead of the controller")
     p.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="FMI version (default 2)")
     p.add_argument("--seed", type=int, default=0, help="start value of the FMU's seed parameter (default 0)")
@@ -48,6 +50,7 @@ def run(args):
         Exit status.
     """
     scenario = load_scenario(args.scenario)
+    args.method = default_fmu_method(scenario) if args.method is None else canonical_method(args.method, "--method")
     if args.output:
         out = pathlib.Path(args.output)
     else:

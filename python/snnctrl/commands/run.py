@@ -6,7 +6,7 @@ from . import add_scenario_argument
 from .destinations import writable_folder
 from ..api import methods
 from ..presets import load_scenario
-from ..runner import DEFAULT_METHODS, format_table, parse_methods, run_methods, save_outputs
+from ..runner import CUSTOM_DEFAULT_METHODS, DEFAULT_METHODS, format_table, parse_methods, run_methods, save_outputs
 
 
 def register(sub):
@@ -24,8 +24,8 @@ def register(sub):
                     "summary.json, timeseries.npz and PNG figures to --out.")
     add_scenario_argument(p)
     p.add_argument("--methods", metavar="M1,M2",
-                   help=f"comma-separated methods (default: {','.join(DEFAULT_METHODS)}; also "
-                        f"{','.join(m for m in methods() if m not in DEFAULT_METHODS)})")
+                   help=f"comma-separated methods, any case (default: {','.join(DEFAULT_METHODS)} on the presets, "
+                        f"{','.join(CUSTOM_DEFAULT_METHODS)} on a custom plant; known: {','.join(methods())})")
     p.add_argument("--seed", type=int, default=0, help="seed of every random stream (default 0)")
     p.add_argument("--out", metavar="DIR", default="out", help="output folder (default ./out)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
@@ -49,7 +49,7 @@ def run(args):
     if args.seed < 0:
         raise ValueError("--seed: must be >= 0")
     scenario = load_scenario(args.scenario)
-    methods = parse_methods(args.methods)
+    methods = parse_methods(args.methods, scenario)
     writable_folder(args.out, "--out")  # before the simulation, not after it
     if not args.no_figures:
         import matplotlib
