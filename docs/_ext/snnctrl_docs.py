@@ -39,16 +39,18 @@ def methods_table():
     """
     import snnctrl
     from snnctrl.fmu_export import FMU_METHODS
-    from snnctrl.runner import DEFAULT_METHODS
+    from snnctrl.runner import CUSTOM_DEFAULT_METHODS, DEFAULT_METHODS
 
-    lines = ["| method | label | what | estimator | architecture | spiking | `snnctrl run` default | FMU |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| method | label | what | estimator | architecture | spiking | `snnctrl run` default (presets) "
+             "| `snnctrl run` default (custom plant) | FMU |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for name in snnctrl.methods():
         info = snnctrl.method_info(name)
         lines.append("| " + " | ".join([
             f"`{name}`", _cell(info.label), _cell(info.description), f"`{info.estimator}`",
             f"`{info.architecture}`", "yes" if info.spiking else "no",
-            "yes" if name in DEFAULT_METHODS else "no", "yes" if name in FMU_METHODS else "no"]) + " |")
+            "yes" if name in DEFAULT_METHODS else "no", "yes" if name in CUSTOM_DEFAULT_METHODS else "no",
+            "yes" if name in FMU_METHODS else "no"]) + " |")
     return lines
 
 
