@@ -272,7 +272,8 @@ std::string unknown_key(const std::string& section, const std::string& key) {
         break;
       }
   }
-  return hint + "unknown key (known in [" + section + "]: " + joined(keys_of(section)) + "; every key: docs/scenarios.md)";
+  return hint + "unknown key (known in [" + section + "]: " + joined(keys_of(section)) +
+         "; every key: docs/scenarios.md)";
 }
 
 bool is_choice(const ConfigValue& v, const std::vector<std::string>& choices) {
@@ -335,7 +336,8 @@ ConfigValue complete_config(const ConfigValue& raw) {
     if (given && !given->is(ConfigValue::Kind::Table)) throw InvalidArgument(section, "expected a table");
     if (given)
       for (const auto& kv : given->as_table())
-        if (!find_field(section, kv.first)) throw InvalidArgument(section + "." + kv.first, unknown_key(section, kv.first));
+        if (!find_field(section, kv.first))
+          throw InvalidArgument(section + "." + kv.first, unknown_key(section, kv.first));
     ConfigValue merged = ConfigValue::table();
     for (const auto& f : scenario_fields()) {
       if (f.section != section) continue;

@@ -90,7 +90,9 @@ const char* causality_name(Causality c) {
 // The scenario's [names] of a vector's elements (states, inputs or measurements), or none.
 const std::vector<std::string>* element_names(const Variable& v, const Scenario& s) {
   if (v.ndims != 1) return nullptr;
-  const auto* n = v.spec->rows == Size::Nx ? &s.state_names : v.spec->rows == Size::Nu ? &s.input_names : &s.output_names;
+  const auto* n = v.spec->rows == Size::Nx   ? &s.state_names
+                  : v.spec->rows == Size::Nu ? &s.input_names
+                                             : &s.output_names;
   return n->size() == v.size() ? n : nullptr;
 }
 

@@ -49,7 +49,8 @@ def preset_text(name):
         For an unknown name (with the nearest preset when one is close).
     """
     if name not in PRESETS:
-        raise ScenarioError(f"name: {_did_you_mean(name, PRESETS)}unknown preset {name!r} (known: {', '.join(PRESETS)})")
+        raise ScenarioError(f"name: {_did_you_mean(name, PRESETS)}unknown preset {name!r} "
+                            f"(known: {', '.join(PRESETS)})")
     return importlib.resources.files("snnctrl").joinpath("presets", f"{name}.toml").read_text()
 
 

@@ -41,7 +41,8 @@ def test_wrong_types_name_the_key(over, needle):
 
 
 def test_unknown_keys_suggest_and_list_the_known_ones():
-    with pytest.raises(ScenarioError, match=r"network\.lamda: did you mean 'lambda'\? unknown key \(known in \[network\]: N, lambda"):
+    with pytest.raises(ScenarioError,
+                       match=r"network\.lamda: did you mean 'lambda'\? unknown key \(known in \[network\]: N, lambda"):
         snnctrl.Scenario({**wb().config, "network": {"lamda": 1}})
     with pytest.raises(ScenarioError, match=r"bogus: unknown top-level key or section \(known: name, description, model"):
         snnctrl.Scenario({**wb().config, "bogus": {}})
