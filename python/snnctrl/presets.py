@@ -57,17 +57,19 @@ def preset_text(name):
 def examples_dir():
     """The folder that holds the example plants (``plants/`` and ``zoo/``).
 
-    The installed package's ``snnctrl/examples`` (next to the extension module), else
-    the source checkout's ``examples/``.
+    A source checkout's ``examples/`` (an editable install reads the files being edited),
+    else the installed package's ``snnctrl/examples`` (next to the extension module,
+    where the build installs them).
 
     Returns
     -------
     pathlib.Path or None
         None when neither exists.
     """
-    for d in (pathlib.Path(_core.__file__).resolve().parent / "examples",
-              pathlib.Path(__file__).resolve().parents[2] / "examples"):
-        if (d / "plants").is_dir():
+    here = pathlib.Path(__file__).resolve().parent
+    checkout = here.parents[1] / "examples" if here.parent.name == "python" else None
+    for d in (checkout, pathlib.Path(_core.__file__).resolve().parent / "examples"):
+        if d is not None and (d / "plants").is_dir():
             return d
     return None
 

@@ -97,10 +97,10 @@ def test_example_plants_load_by_name_and_are_listed(capsys):
 
 
 def test_example_plants_are_installed_with_the_package():
-    """The build installs examples/ next to the extension (CMake install(DIRECTORY)), read from there."""
+    """The build installs examples/ next to the extension (CMake install(DIRECTORY)), every file."""
     installed = pathlib.Path(_core.__file__).resolve().parent / "examples"
-    assert (installed / "plants" / "cartpole.toml").is_file() and (installed / "zoo" / "mass_chain12.toml").is_file()
-    assert snnctrl.presets.examples_dir() == installed
+    assert sorted(p.name for p in installed.glob("*/*.toml")) == sorted(p.name for p in EXAMPLES)
+    assert snnctrl.presets.examples_dir() in (installed, ROOT / "examples")
 
 
 # --- 3. names and units -------------------------------------------------------------------
