@@ -47,13 +47,14 @@ echo "distributions built in $(elapsed "$t0")"
 smoke() {  # $1 = venv: run a preset and export + validate an FMU, outside any source tree
   local d; d=$(mktemp -d "$WORK/smoke.XXXX")
   ( cd "$d" && "$1/bin/snnctrl" run workbench --out out --quiet | tail -n 4 \
-    && "$1/bin/snnctrl" export-fmu workbench -o c.fmu && "$1/bin/fmpy" validate c.fmu )
+    && "$1/bin/snnctrl" export-fmu workbench -o c.fmu && "$1/bin/fmpy" validate c.fmu \
+    && "$1/bin/snnctrl" run zoo:mass_chain12 --methods lqg --out zoo --quiet --no-figures | tail -n 1 )  # package data
 }
 
 echo "== install check 2: from the sdist (the wheel pip built from it) into a fresh venv"
 t0=$(date +%s)
 fresh_venv "$WORK/venv-sdist"
-tar -tzf "$WORK"/dist/snnctrl-*.tar.gz | grep -E "fmu/third_party/fmi/LICENSE.txt|presets/workbench.toml|cmake/snnctrl_eigen.cmake|README.md" | sed 's/^/  sdist has /'
+tar -tzf "$WORK"/dist/snnctrl-*.tar.gz | grep -E "fmu/third_party/fmi/LICENSE.txt|presets/workbench.toml|cmake/snnctrl_eigen.cmake|README.md|plants/cartpole.toml" | sed 's/^/  sdist has /'
 "$WORK/venv-sdist/bin/python" -m pip install -q --disable-pip-version-check "$WORK"/dist/raw/snnctrl-*.whl fmpy 2>&1 | quiet_pip
 smoke "$WORK/venv-sdist"
 echo "install check 2 passed in $(elapsed "$t0")"
