@@ -253,25 +253,27 @@ std::vector<std::string> keys_of(const std::string& section) {
   return out;
 }
 
+// "did you mean 'network.N' (in [network])? ": the key of another section nearest to `key`
+// (a key put in the wrong section, or at the top level), or "".
+std::string elsewhere_hint(const std::string& section, const std::string& key) {
+  std::vector<std::string> bare;
+  std::vector<const FieldInfo*> rows;
+  for (const auto& f : scenario_fields())
+    if (f.section != section && !f.section.empty()) {
+      bare.push_back(f.key);
+      rows.push_back(&f);
+    }
+  const std::string near = suggest(key, bare);
+  for (std::size_t i = 0; i < bare.size() && !near.empty(); ++i)
+    if (bare[i] == near) return "did you mean '" + rows[i]->dotted() + "' (in [" + rows[i]->section + "])? ";
+  return "";
+}
+
 // "did you mean 'N'? unknown key (known in [network]: ...)": the nearest key of the section,
-// else the nearest dotted key of another section (a key in the wrong section).
+// else the nearest key of another section.
 std::string unknown_key(const std::string& section, const std::string& key) {
   std::string hint = did_you_mean(key, keys_of(section));
-  if (hint.empty()) {
-    std::vector<std::string> elsewhere, bare;
-    for (const auto& f : scenario_fields())
-      if (f.section != section && !f.section.empty()) {
-        elsewhere.push_back(f.dotted());
-        bare.push_back(f.key);
-      }
-    const std::string near = suggest(key, bare);
-    for (std::size_t i = 0; i < bare.size() && !near.empty(); ++i)
-      if (bare[i] == near) {
-        hint = "did you mean '" + elsewhere[i] + "' (in [" + elsewhere[i].substr(0, elsewhere[i].find('.')) +
-               "])? ";
-        break;
-      }
-  }
+  if (hint.empty()) hint = elsewhere_hint(section, key);
   return hint + "unknown key (known in [" + section + "]: " + joined(keys_of(section)) +
          "; every key: docs/scenarios.md)";
 }
@@ -326,8 +328,9 @@ ConfigValue complete_config(const ConfigValue& raw) {
     if (!is_section && !find_field("", kv.first)) {
       auto known = keys_of("");
       known.insert(known.end(), sections.begin(), sections.end());
-      throw InvalidArgument(kv.first, did_you_mean(kv.first, known) + "unknown top-level key or section (known: " +
-                                          joined(known) + ")");
+      std::string hint = did_you_mean(kv.first, known);
+      if (hint.empty() && !kv.second.is(ConfigValue::Kind::Table)) hint = elsewhere_hint("", kv.first);
+      throw InvalidArgument(kv.first, hint + "unknown top-level key or section (known: " + joined(known) + ")");
     }
   }
   ConfigValue out = ConfigValue::table();

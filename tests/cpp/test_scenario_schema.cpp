@@ -94,6 +94,9 @@ TEST(ScenarioSchema, WrongTypesNameTheKey) {
   EXPECT_EQ(error_of(with(wb, "network", "spike_mode", CV::string("Impulse"))),
             "network.spike_mode: did you mean 'impulse'? 'Impulse' is not one of impulse, paper-code");
   EXPECT_EQ(error_of(with(wb, "bogus", "x", CV::real(1))).rfind("bogus: unknown top-level key", 0), 0u);
+  CV top = workbench();
+  top.set("N", CV::integer(5));  // a section's key at the top level
+  EXPECT_EQ(error_of(top).rfind("N: did you mean 'network.N' (in [network])? unknown top-level key", 0), 0u);
   CV missing = workbench();
   missing.as_table().erase(missing.as_table().begin() + 2);  // simulation
   EXPECT_EQ(error_of(missing), "simulation.dt: required but missing");
