@@ -3,7 +3,8 @@
 The core owns every rule (the field table of ``_core.scenario_fields()``: types,
 defaults, allowed values, shapes, steps, the reference trajectory); this module reads
 the TOML into a dict and hands it over. :class:`Scenario` keeps the dict so that sweeps
-can override single keys.
+can override single keys, and writes it back as TOML (:meth:`Scenario.to_toml`,
+:meth:`Scenario.save`) that reads back to the same scenario bit for bit.
 """
 
 import copy
