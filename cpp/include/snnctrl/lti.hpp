@@ -24,8 +24,11 @@ Mat pinv(const Mat& M);
 int controllability_rank(const Mat& A, const Mat& B);
 bool is_controllable(const Mat& A, const Mat& B);
 bool is_observable(const Mat& A, const Mat& C);
-// Every uncontrollable mode strictly stable (PBH test on the eigenvalues with Re >= 0).
+// Every uncontrollable mode strictly stable (PBH test on the eigenvalues with Re >= 0,
+// on the balanced pair: the answer does not depend on the state units).
 bool is_stabilizable(const Mat& A, const Mat& B);
+// The same for x[k+1] = A x[k] + B u[k]: every uncontrollable mode has |lambda| < 1.
+bool is_stabilizable_discrete(const Mat& A, const Mat& B);
 // Every unobservable mode strictly stable: (A^T, C^T) stabilisable.
 bool is_detectable(const Mat& A, const Mat& C);
 
@@ -36,7 +39,10 @@ struct Discretized {
 Discretized zoh(const Mat& A, const Mat& B, double dt);
 
 // Covariance of the integrated white noise of spectral density Q over dt (Van Loan):
-// Qd = int_0^dt e^{A s} Q e^{A^T s} ds.
+// Qd = int_0^dt e^{A s} Q e^{A^T s} ds. Up to |A dt|_1 = kVanLoanDirectNorm one block
+// exponential (every preset); beyond it (stiff plants, long steps) Van Loan over
+// dt / 2^s and s exact doublings, since the one exponential would hold e^{|A dt|}.
+inline constexpr double kVanLoanDirectNorm = 1.0;
 Mat process_noise_covariance(const Mat& A, const Mat& Q, double dt);
 
 // A factor L with L L^T = M for a symmetric PSD M: the square root of a diagonal M,

@@ -5,6 +5,7 @@ import sys
 
 from .destinations import writable_file
 from ..errors import ScenarioError
+from ..files import write_text
 from ..presets import example_names, example_path, load_scenario, preset_names, preset_text
 
 #: Templates ``--template`` writes (files of ``snnctrl/templates``).
@@ -92,7 +93,7 @@ def run(args):
         text = preset_text(args.name)
     if args.copy:
         path = writable_file(args.copy, "--copy", overwrite=args.force)
-        path.write_text(text)
+        write_text(path, text)
         print(f"wrote {path}", file=sys.stderr)
     else:
         sys.stdout.write(text)
