@@ -205,11 +205,20 @@ class StepController:
 def lqr(A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.complex128]]:
     """Continuous-time LQR: (K, S, E) with u = -K x, S the Riccati solution, E the closed-loop eigenvalues."""
 
+def dlqr(A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.complex128]]:
+    """Discrete-time LQR: (K, S, E) with u[k] = -K x[k], S the Riccati solution, E the closed-loop eigenvalues."""
+
+def dare(A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike) -> NDArray[np.float64]:
+    """Stabilising solution of the discrete algebraic Riccati equation."""
+
+def dare_residual(A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike, S: ArrayLike) -> float:
+    """Frobenius norm of the discrete Riccati residual at S."""
+
 def care(A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike) -> NDArray[np.float64]:
     """Stabilising solution of the continuous algebraic Riccati equation."""
 
 def care_residual(A: ArrayLike, B: ArrayLike, Q: ArrayLike, R: ArrayLike, S: ArrayLike) -> float:
-    """Largest absolute entry of the Riccati residual at S."""
+    """Frobenius norm of the continuous Riccati residual at S."""
 
 def expm(M: ArrayLike) -> NDArray[np.float64]:
     """Matrix exponential."""
@@ -231,6 +240,9 @@ def is_observable(A: ArrayLike, C: ArrayLike) -> bool:
 
 def is_stabilizable(A: ArrayLike, B: ArrayLike) -> bool:
     """PBH test: every uncontrollable mode is strictly stable."""
+
+def is_stabilizable_discrete(A: ArrayLike, B: ArrayLike) -> bool:
+    """PBH test, discrete time: every uncontrollable mode has |lambda| < 1."""
 
 def mean_motion(mu: float, orbit_radius: float) -> float:
     """Mean motion sqrt(mu / Ro^3) (rad/s)."""

@@ -208,7 +208,9 @@ class Scenario:
         path = pathlib.Path(path)
         if path.suffix != ".toml":
             raise ScenarioError(f"path: must end in .toml, got {str(path)!r}")
-        path.write_text(self.to_toml(defaults), encoding="utf-8")
+        from .files import write_text  # whole or not at all, like every file the package writes
+
+        write_text(path, self.to_toml(defaults))
         return path
 
     name = property(lambda self: self.config["name"], doc="Scenario name.")
