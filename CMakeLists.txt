@@ -27,6 +27,8 @@ add_library(snnctrl_core STATIC
 target_sources(snnctrl_core PRIVATE cpp/src/normal_kernels.cpp)
 # The published code's network step (spike_mode = "paper-code").
 target_sources(snnctrl_core PRIVATE cpp/src/network_paper_code.cpp)
+# "Did you mean" for the messages on unknown keys, choices and methods.
+target_sources(snnctrl_core PRIVATE cpp/src/suggest.cpp)
 target_include_directories(snnctrl_core PUBLIC cpp/include)
 target_link_libraries(snnctrl_core PUBLIC Eigen3::Eigen)
 # Eigen's heap arrays on a cache-line boundary, as AlignedVector's (aligned_vector.hpp): at
@@ -60,6 +62,9 @@ if(SNNCTRL_BUILD_PYTHON)
   endif()
   target_link_libraries(_core PRIVATE snnctrl_fmu_adapter)
   install(TARGETS _core DESTINATION snnctrl)
+  # The example plants as package data, read by name ("plant:cartpole", "zoo:mass_chain12"):
+  # examples/plants and examples/zoo themselves, installed, not copied into the sources.
+  install(DIRECTORY examples/plants examples/zoo DESTINATION snnctrl/examples FILES_MATCHING PATTERN "*.toml")
 endif()
 
 if(SNNCTRL_BUILD_TESTS)
