@@ -158,3 +158,25 @@ def test_the_rendezvous_from_10_km_follows_lqg_after_its_transient():
     for seed in (0, 1):
         ratio = snnctrl.simulate(far, "snn-lqg", seed=seed).avg_abs_state / snnctrl.simulate(far, "lqg", seed=seed).avg_abs_state
         assert np.all(ratio <= 1.10), ratio
+
+
+@pytest.mark.parametrize("name", ["cartpole", "two_mass_spring", "dc_motor", "quadrotor_axis"])
+def test_auto_gives_the_same_spikes_in_other_units(name):
+    # x' = T x with T powers of two (from 2^-20 to 2^20): the automatic scale moves by T
+    # exactly and the network's coordinates are the same. The spikes are then the same over
+    # the whole run, except where the plant's own rounding in the new units (its ZOH, the
+    # LQR's sign iteration) grows: the unstable cart-pole keeps them equal for the first
+    # half of its run and then follows the same statistics.
+    sc = plant(name)
+    rng = np.random.default_rng(5)
+    ref = snnctrl.simulate(sc, "snn-lqg", seed=4)
+    for _ in range(2):
+        t = 2.0 ** rng.integers(-20, 21, size=sc.nx).astype(float)
+        moved = snnctrl.change_state_units(sc, t)
+        assert np.array_equal(moved.state_scale, t * sc.state_scale)
+        r = snnctrl.simulate(moved, "snn-lqg", seed=4)
+        upto = sc.steps // 2 if name == "cartpole" else sc.steps + 1
+        mine, theirs = r.spike_steps < upto, ref.spike_steps < upto
+        assert np.array_equal(r.spike_steps[mine], ref.spike_steps[theirs])
+        assert np.array_equal(r.spike_neurons[mine], ref.spike_neurons[theirs])
+        np.testing.assert_allclose(r.avg_abs_state / t, ref.avg_abs_state, rtol=0.05 if name == "cartpole" else 1e-9)
