@@ -74,7 +74,7 @@ def test_a_p0_exactly_at_the_limit_of_the_rk4_step_is_accepted():
 
 # --------------------------------------------------------------------- stiff plants
 STIFF_A = [[-1e6, 0.0], [0.0, -1.0]]
-STIFF_RUNS = ("lqg", "lqr-msif", "lqr-sif", "snn-msif+lqr")  # finite on the stiff plant (the others: below)
+STIFF_RUNS = ("lqg", "lqr-msif", "lqr-sif", "snn-msif+lqr", "snn-lqg", "snn-kf+lqr")  # finite (the other: below)
 
 
 def stiff(q=(0.0, 0.0), dt=0.1, **over):
@@ -106,10 +106,10 @@ def test_the_process_noise_covariance_of_a_stiff_plant_is_exact():
 @pytest.mark.parametrize("q", [(0.0, 0.0), (1e-2, 1e-4)])
 @pytest.mark.parametrize("method", snnctrl.methods())
 def test_a_stiff_stable_plant_runs_at_dt_0_1_with_every_method(method, q):
-    # The truth runs for every method. The estimators that integrate exactly run too; the
-    # Fig. 3 networks (their dynamics hold A: the spike cap at step 1) and the spiking
-    # Kalman filter (its Kalman-Bucy flow's Hamiltonian overflows) stop with their own
-    # named divergence, never the truth's.
+    # The truth runs for every method, and so do the estimators that integrate exactly and
+    # the spiking Kalman filters (lqg's sampled map, spikes spread over the range); the
+    # paper's Fig. 3 network (its dynamics hold A with one decoder scale: the spike cap at
+    # step 1) may stop with its own named divergence, never the truth's.
     try:
         r = snnctrl.simulate(stiff(q), method, seed=3)
     except SimulationDiverged as exc:
