@@ -25,6 +25,9 @@ target_compile_options(snnctrl_fmu_adapter PRIVATE -Wall -Wextra)
 set_target_properties(snnctrl_fmu_adapter PROPERTIES
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON POSITION_INDEPENDENT_CODE ON)
 
+include(CheckLinkerFlag)
+check_linker_flag(CXX "-Wl,--exclude-libs,ALL" SNNCTRL_FMU_GNU_RUNTIME_FLAGS)
+
 set(SNNCTRL_FMU_TARGETS)
 foreach(fmi 2 3)
   foreach(kind controller plant)
@@ -36,10 +39,13 @@ foreach(fmi 2 3)
     target_link_libraries(${target} PRIVATE snnctrl_fmu_adapter)
     # Nothing beyond the C runtime: static libstdc++/libgcc, every symbol but the
     # FMI functions local (the version script also hides the static C++ runtime).
+    # zig's clang (cmake/zig-toolchain.cmake) links its libc++ statically by itself and has
+    # no --exclude-libs: there the version script alone hides the runtime.
+    if(SNNCTRL_FMU_GNU_RUNTIME_FLAGS)
+      target_link_options(${target} PRIVATE -static-libstdc++ -static-libgcc -Wl,--exclude-libs,ALL)
+    endif()
     target_link_options(${target} PRIVATE
-      -static-libstdc++ -static-libgcc
-      "-Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/fmi${fmi}.map"
-      -Wl,--no-undefined -Wl,--exclude-libs,ALL)
+      "-Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/src/fmi${fmi}.map" -Wl,--no-undefined)
     set_target_properties(${target} PROPERTIES
       PREFIX "" OUTPUT_NAME snnctrl_${kind}
       LIBRARY_OUTPUT_DIRECTORY "${SNNCTRL_FMU_BINARY_DIR}/fmi${fmi}"
