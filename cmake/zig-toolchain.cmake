@@ -11,3 +11,9 @@ set(CMAKE_C_COMPILER "${CMAKE_CURRENT_LIST_DIR}/zig/cc")
 set(CMAKE_CXX_COMPILER "${CMAKE_CURRENT_LIST_DIR}/zig/c++")
 # pybind11 would add -flto=thin to the extension: zig's linker is not asked to do LTO.
 set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
+# The glibc floor, for modelDescription.xml's generationTool (fmu/CMakeLists.txt).
+if(DEFINED ENV{SNNCTRL_ZIG_TARGET} AND "$ENV{SNNCTRL_ZIG_TARGET}" MATCHES "gnu\\.([0-9]+\\.[0-9]+)")
+  set(SNNCTRL_GLIBC_FLOOR "${CMAKE_MATCH_1}")
+else()
+  set(SNNCTRL_GLIBC_FLOOR "2.28")
+endif()

@@ -25,14 +25,34 @@ target_compile_options(snnctrl_fmu_adapter PRIVATE -Wall -Wextra)
 set_target_properties(snnctrl_fmu_adapter PROPERTIES
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON POSITION_INDEPENDENT_CODE ON)
 
+# The glibc the binaries need at least, stated in modelDescription.xml's generationTool:
+# cmake/zig-toolchain.cmake sets it from its target (2.28), else the build machine's glibc.
+if(NOT SNNCTRL_GLIBC_FLOOR AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  execute_process(COMMAND getconf GNU_LIBC_VERSION OUTPUT_VARIABLE snnctrl_libc
+    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  string(REGEX MATCH "[0-9]+\\.[0-9]+" SNNCTRL_GLIBC_FLOOR "${snnctrl_libc}")
+endif()
+if(SNNCTRL_GLIBC_FLOOR)
+  message(STATUS "snnctrl: FMU binaries for glibc ${SNNCTRL_GLIBC_FLOOR} or newer")
+  target_compile_definitions(snnctrl_fmu_adapter PRIVATE SNNCTRL_GLIBC_FLOOR="${SNNCTRL_GLIBC_FLOOR}")
+endif()
+
 include(CheckLinkerFlag)
 check_linker_flag(CXX "-Wl,--exclude-libs,ALL" SNNCTRL_FMU_GNU_RUNTIME_FLAGS)
+# src/unload.cpp frees static libstdc++'s emergency exception arena on dlclose; libc++abi
+# (zig's runtime) keeps its fallback heap in a static array, nothing to free.
+include(CheckCXXSourceCompiles)
+check_cxx_source_compiles("#include <cstddef>\n#ifndef __GLIBCXX__\n#error not libstdc++\n#endif\nint main() { return 0; }"
+  SNNCTRL_FMU_LIBSTDCXX)
 
 set(SNNCTRL_FMU_TARGETS)
 foreach(fmi 2 3)
   foreach(kind controller plant)
     set(target snnctrl_fmi${fmi}_${kind})
-    add_library(${target} SHARED src/fmi${fmi}_glue.cpp src/unload.cpp)
+    add_library(${target} SHARED src/fmi${fmi}_glue.cpp)
+    if(SNNCTRL_FMU_LIBSTDCXX)
+      target_sources(${target} PRIVATE src/unload.cpp)
+    endif()
     target_include_directories(${target} PRIVATE "${SNNCTRL_FMI_HEADERS}")
     target_compile_definitions(${target} PRIVATE SNNCTRL_FMU_KIND="${kind}")
     target_compile_options(${target} PRIVATE -Wall -Wextra)

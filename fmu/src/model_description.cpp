@@ -136,10 +136,16 @@ struct Writer {
     const std::string what =
         r.kind == Kind::Controller ? r.method + " controller" : std::string("plant (true dynamics, noise, faults)");
     const std::string tool = "snnctrl " + r.tool_version;
+#ifdef SNNCTRL_GLIBC_FLOOR  // fmu/CMakeLists.txt: the glibc the FMU's Linux binaries need at least
+    const std::string generation_tool = tool + " (Linux binaries: glibc " SNNCTRL_GLIBC_FLOOR " or newer)";
+#else
+    const std::string generation_tool = tool;
+#endif
     out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
         << "<fmiModelDescription fmiVersion=\"" << (fmi2 ? "2.0" : "3.0") << "\" modelName="
         << quote("snnctrl " + s.name + " " + what) << (fmi2 ? " guid=" : " instantiationToken=") << quote(r.guid)
-        << " description=" << quote(tool + ": scenario '" + s.name + "', " + what) << " generationTool=" << quote(tool)
+        << " description=" << quote(tool + ": scenario '" + s.name + "', " + what)
+        << " generationTool=" << quote(generation_tool)
         << " generationDateAndTime=" << quote(r.generation_time.empty() ? now_utc() : r.generation_time)
         << " variableNamingConvention=\"structured\"" << (fmi2 ? " numberOfEventIndicators=\"0\"" : "") << ">\n";
     out << "  <CoSimulation modelIdentifier=\"" << model_identifier(r.kind) << "\" needsExecutionTool=\"false\" ";
