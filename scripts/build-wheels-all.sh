@@ -62,6 +62,8 @@ sdist=$(ls "$OUT"/sdist/snnctrl-*.tar.gz)
 tar -xzf "$sdist" -C "$OUT/sdist" && mv "$OUT"/sdist/snnctrl-*/ "$OUT/src"
 echo "$(basename "$sdist")"
 
+requires=$("$TOOLS/bin/python" -c 'import tomllib; print(" ".join(tomllib.load(open("pyproject.toml", "rb"))["build-system"]["requires"]))')
+
 nocc="$OUT/no-compiler"; mkdir -p "$nocc"
 for c in cc gcc g++ c++ cmake zig; do printf '#!/bin/sh\necho "%s: not available in this check" >&2; exit 1\n' "$c" > "$nocc/$c"; chmod +x "$nocc/$c"; done
 
@@ -85,18 +87,31 @@ for v in $PYTHONS; do
   py=$(find_python "$v") || { echo "python$v not found (PATH, pyenv)"; exit 1; }
   echo "== CPython $v ($py): wheel"
   log="$OUT/build-$v.log"
+  # The build requirements in a venv of this Python kept between runs (not pip's throwaway
+  # isolated one): the pybind11 and Python headers keep their paths, so ccache hits again.
+  benv="$OUT/buildenv-$v"
+  [ -x "$benv/bin/python" ] || "$py" -m venv "$benv"
+  # shellcheck disable=SC2086
+  "$benv/bin/python" -m pip install -q --disable-pip-version-check $requires cmake ninja 2>&1 | quiet_pip
   # -v: scikit-build-core's cmake output (progress) goes to the log
-  "$py" -m pip wheel -v --disable-pip-version-check --no-deps -w "$OUT/raw" "$OUT/src" > "$log" 2>&1 \
+  PATH="$benv/bin:$PATH" "$benv/bin/python" -m pip wheel -v --disable-pip-version-check --no-deps --no-build-isolation \
+    -w "$OUT/raw" "$OUT/src" > "$log" 2>&1 \
     || { tail -n 40 "$log"; echo "building the $v wheel FAILED (log: $log)"; exit 1; }
   tag=cp${v/./}
   raw=$(ls "$OUT"/raw/snnctrl-*-"$tag"-*.whl)
-  auditwheel repair --plat "$PLAT" -w "$OUT/dist" "$raw" > "$OUT/repair-$v.log" 2>&1 \
+  # --only-plat: tagged $PLAT alone, the glibc the build targeted (auditwheel would add the
+  # older tag its symbols allow, manylinux_2_24: a glibc the build was not made for)
+  auditwheel repair --plat "$PLAT" --only-plat -w "$OUT/dist" "$raw" > "$OUT/repair-$v.log" 2>&1 \
     || { cat "$OUT/repair-$v.log"; echo "auditwheel repair FAILED"; exit 1; }
   whl=$(ls "$OUT"/dist/snnctrl-*-"$tag"-*.whl)
   auditwheel show "$whl" > "$OUT/show-$v.txt" 2>&1
-  grep -q "consistent with the following platform tag: \"$PLAT\"" "$OUT/show-$v.txt" \
-    || grep -q "\"$PLAT\"" "$OUT/show-$v.txt" || { cat "$OUT/show-$v.txt"; echo "not $PLAT"; exit 1; }
-  echo "$(basename "$whl") ($(tr '\n' ' ' < "$OUT/show-$v.txt" | grep -o 'consistent with the following platform tag: "[^"]*"'))"
+  # auditwheel show: the oldest tag the wheel's symbols allow; it must be $PLAT or older
+  found=$(tr '\n' ' ' < "$OUT/show-$v.txt" | grep -o 'consistent with the following platform tag: *"[^"]*"' | grep -o '"[^"]*"' | tr -d '"')
+  echo "$(basename "$whl") (auditwheel show: consistent with $found)"
+  glibc_of() { echo "$1" | sed -n 's/^manylinux_\([0-9]*\)_\([0-9]*\)_.*/\1.\2/p; s/^manylinux2014_.*/2.17/p; s/^manylinux2010_.*/2.12/p; s/^manylinux1_.*/2.5/p'; }
+  if [ -z "$found" ] || [ "$(printf '%s\n%s\n' "$(glibc_of "$found")" "$(glibc_of "$PLAT")" | sort -V | tail -n 1)" != "$(glibc_of "$PLAT")" ]; then
+    cat "$OUT/show-$v.txt"; echo "the $v wheel is not $PLAT or older"; exit 1
+  fi
   rm -rf "$OUT/unpacked" && mkdir -p "$OUT/unpacked" && (cd "$OUT/unpacked" && "$TOOLS/bin/python" -m zipfile -e "$whl" .)
   check_so "$OUT/unpacked" || { echo "the $v wheel's libraries FAILED the checks"; exit 1; }
   rm -rf "$OUT/unpacked"
