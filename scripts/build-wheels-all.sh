@@ -11,8 +11,8 @@
 # `auditwheel repair --plat manylinux_2_28_x86_64`, checked (its tag, the highest GLIBC_
 # version each .so needs, no libstdc++/libgcc_s needed), installed into a fresh venv of its
 # Python with binary packages only and no compiler on PATH, then smoke-tested:
-# `snnctrl run workbench`, `snnctrl export-fmu`, fmpy's validate_fmu and a 10-step
-# simulate_fmu of the exported FMU.
+# `python -m snnctrl run workbench`, `snnctrl export-fmu` (an FMI 2 controller, an FMI 3
+# plant), fmpy's validate_fmu and a 10-step simulate_fmu of each FMU.
 # Environment: PYTHONS (versions; a missing one fails), OUT (default build/wheels; the
 # wheels land in OUT/dist), PLAT (default manylinux_2_28_x86_64), SNNCTRL_ZIG_TARGET
 # (default x86_64-linux-gnu.2.28), CCACHE_DIR (default OUT/ccache).
@@ -124,16 +124,19 @@ for v in $PYTHONS; do
   ( cd "$d" && export PATH="$nocc:$PATH" \
     && "$venv/bin/python" -m snnctrl run workbench --out out --quiet | tail -n 4 \
     && "$venv/bin/snnctrl" export-fmu workbench -o c.fmu \
+    && "$venv/bin/snnctrl" export-fmu workbench --plant --fmi 3 -o p.fmu \
     && "$venv/bin/python" - <<'EOF'
 import fmpy
-problems = fmpy.validate_fmu("c.fmu")
-assert not problems, problems
-md = fmpy.read_model_description("c.fmu")
-print(f"fmpy: c.fmu valid (FMI {md.fmiVersion}, generationTool {md.generationTool!r})")
-step = float(md.defaultExperiment.stepSize) if md.defaultExperiment and md.defaultExperiment.stepSize else 0.01
-res = fmpy.simulate_fmu("c.fmu", stop_time=10 * step, output_interval=step, step_size=step)
-assert len(res) >= 10, len(res)
-print(f"fmpy: simulate_fmu {len(res)} rows, {len(res.dtype.names)} columns, last t = {res['time'][-1]:g}")
+from fmpy.validation import validate_fmu
+for fmu in ("c.fmu", "p.fmu"):  # FMI 2 controller, FMI 3 plant
+    problems = validate_fmu(fmu)
+    assert not problems, (fmu, problems)
+    md = fmpy.read_model_description(fmu)
+    step = float(md.defaultExperiment.stepSize) if md.defaultExperiment and md.defaultExperiment.stepSize else 0.01
+    res = fmpy.simulate_fmu(fmu, stop_time=10 * step, output_interval=step, step_size=step)
+    assert len(res) >= 10, (fmu, len(res))
+    print(f"fmpy: {fmu} (FMI {md.fmiVersion}) valid, simulate_fmu {len(res)} rows x {len(res.dtype.names)} columns"
+          f" to t = {res['time'][-1]:g}; generationTool {md.generationTool!r}")
 EOF
   ) || { echo "smoke test of the $v wheel FAILED"; exit 1; }
   summary+=("$(basename "$whl"): built, checked and smoke-tested in $(elapsed "$t0")")
