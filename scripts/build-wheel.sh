@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Builds the distributions into dist/: the sdist, a wheel built from that sdist, and
-# the wheel repaired by auditwheel to a manylinux tag (the one to publish / copy).
+# Builds the distributions into dist/: the sdist, a wheel built from that sdist with the
+# system compiler, and that wheel repaired by auditwheel to this machine's manylinux tag
+# (manylinux_2_36 on Debian 12). The wheels to publish, manylinux_2_28 for CPython 3.9-3.13:
+# scripts/build-wheels-all.sh.
 #   bash scripts/build-wheel.sh            # uses python3 (pip, build, auditwheel, patchelf are installed into a tools venv)
 # Environment: PYTHON (default python3), DIST (default dist), CMAKE_ARGS passed to the build.
 set -euo pipefail

@@ -3,7 +3,9 @@
 # Eigen hidden from CMake (a machine without libeigen3-dev):
 #   1. the README's first command, exactly as written, in a fresh clone;
 #   2. the sdist (scripts/build-wheel.sh builds a wheel from it), then run + export-fmu + fmpy validate;
-#   3. the auditwheel-repaired wheel, binary only (no compiler, no Eigen needed), same smoke commands.
+#   3. the portable wheels (scripts/build-wheels-all.sh: manylinux_2_28, CPython 3.9 and 3.13; the
+#      variable SNNCTRL_WHEEL_PYTHONS picks others), binary only (no compiler, no Eigen needed),
+#      run + export-fmu + fmpy validate and simulate.
 # Called by scripts/test.sh, which then installs the wheel of check 2 for the test suites
 # (one build serves both); prints the wall time of each. Work folder: build/install-check.
 set -euo pipefail
@@ -58,12 +60,12 @@ tar -tzf "$WORK"/dist/snnctrl-*.tar.gz | grep -E "fmu/third_party/fmi/LICENSE.tx
 smoke "$WORK/venv-sdist"
 echo "install check 2 passed in $(elapsed "$t0")"
 
-echo "== install check 3: the repaired wheel, binary packages only, no compiler on PATH"
+# The wheels to publish: scripts/build-wheels-all.sh (zig's clang for glibc 2.28, ccache
+# between the versions), the oldest and newest CPython; the whole matrix: that script alone.
+pythons=${SNNCTRL_WHEEL_PYTHONS:-3.9 3.13}
+echo "== install check 3: the portable wheels (manylinux_2_28, CPython $pythons), binary packages only, no compiler on PATH"
 t0=$(date +%s)
-fresh_venv "$WORK/venv-wheel"
-nocc="$WORK/no-compiler"; mkdir -p "$nocc"
-for c in cc gcc g++ c++ cmake; do printf '#!/bin/sh\necho "%s: not available in this check" >&2; exit 1\n' "$c" > "$nocc/$c"; chmod +x "$nocc/$c"; done
-PATH="$nocc:$PATH" "$WORK/venv-wheel/bin/python" -m pip install -q --disable-pip-version-check --only-binary=:all: \
-  "$(ls "$WORK"/dist/snnctrl-*manylinux*.whl)" fmpy 2>&1 | quiet_pip
-PATH="$nocc:$PATH" smoke "$WORK/venv-wheel"
-echo "install check 3 passed in $(elapsed "$t0") ($(basename "$(ls "$WORK"/dist/snnctrl-*manylinux*.whl)"))"
+( cd "$WORK/clone" && OUT="$WORK/wheels" PYTHONS="$pythons" bash scripts/build-wheels-all.sh ) > "$WORK/portable.log" 2>&1 \
+  || { tail -n 60 "$WORK/portable.log"; echo "install check 3 FAILED (log: $WORK/portable.log)"; exit 1; }
+grep -E "consistent with|needs GLIBC|fmpy:|smoke-tested" "$WORK/portable.log" | sed 's/^ *//' || true
+echo "install check 3 passed in $(elapsed "$t0")"
