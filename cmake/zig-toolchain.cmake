@@ -17,3 +17,5 @@ if(DEFINED ENV{SNNCTRL_ZIG_TARGET} AND "$ENV{SNNCTRL_ZIG_TARGET}" MATCHES "gnu\\
 else()
   set(SNNCTRL_GLIBC_FLOOR "2.28")
 endif()
+# fmu/CMakeLists.txt links cmake/zig/dso_fini.c into the FMU libraries (static destructors at dlclose).
+set(SNNCTRL_ZIG_TOOLCHAIN ON)
