@@ -106,7 +106,7 @@ for v in $PYTHONS; do
   tag=cp${v/./}
   raw=$(ls "$OUT"/raw/snnctrl-*-"$tag"-*.whl)
   # --only-plat: tagged $PLAT alone, the glibc the build targeted (auditwheel would add the
-  # older tag its symbols allow, manylinux_2_24: a glibc the build was not made for)
+  # older tag its symbols allow, manylinux_2_17 or _2_24: a glibc the build was not made for)
   auditwheel repair --plat "$PLAT" --only-plat -w "$OUT/dist" "$raw" > "$OUT/repair-$v.log" 2>&1 \
     || { cat "$OUT/repair-$v.log"; echo "auditwheel repair FAILED"; exit 1; }
   whl=$(ls "$OUT"/dist/snnctrl-*-"$tag"-*.whl)
