@@ -2,7 +2,7 @@
 # The one test command: installs what the tests need on a fresh machine (Debian's
 # libgtest-dev, the package with its test extras, Eigen from PyPI when the system has
 # none), runs the three install checks of a new user (scripts/check-install.sh: README
-# command, sdist, repaired wheel; system Eigen hidden), installs the wheel that check built
+# command, sdist, portable wheels for Python 3.9 and 3.13; system Eigen hidden), installs the wheel that check built
 # from the sdist, then runs the ctest suite and the FMU tests in the sanitizer build
 # (scripts/sanitize.sh; SNNCTRL_SANITIZE=0 uses a release build instead); pytest against the
 # installed wheel; the documentation site with warnings as errors (scripts/build-docs.sh) and
