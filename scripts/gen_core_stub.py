@@ -25,7 +25,7 @@ with the bindings by tests/python/test_core_stub.py. The public API is ``snnctrl
 module is its implementation and may change between versions.
 """
 
-from typing import Any{overload}
+{collections}from typing import Any{overload}
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -215,7 +215,8 @@ def render():
         else:
             functions += ["", *_function(name, obj.__doc__)]
     body = "\n".join(classes) + "\n\n" + "\n".join(functions) + "\n"
-    return HEADER.format(overload=", overload" if "@overload" in body else "") + body
+    return HEADER.format(overload=", overload" if "@overload" in body else "",
+                         collections="import collections.abc\n" if "collections.abc." in body else "") + body
 
 
 def main(argv):

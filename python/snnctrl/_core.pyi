@@ -5,6 +5,7 @@ with the bindings by tests/python/test_core_stub.py. The public API is ``snnctrl
 module is its implementation and may change between versions.
 """
 
+import collections.abc
 from typing import Any
 
 import numpy as np

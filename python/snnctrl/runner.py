@@ -6,7 +6,6 @@ import pathlib
 import numpy as np
 
 from . import _core
-from .api import methods as all_methods
 from .api import simulate
 from .energy import result_per_step
 from .files import atomic_write, write_text
