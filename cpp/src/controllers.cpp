@@ -214,14 +214,15 @@ class SpikingController final : public Controller {
     return c;
   }
 
-  SpikeCodingNetwork build_network(const Scenario& s0, std::uint64_t seed, bool kalman) {
-    n_ = s0.model.nx();
-    Scenario s = s0;
-    if (s.network.state_scale.size() == 0 && kalman) {  // unset: "auto" for the Kalman-gain methods
-      s.network.state_scale = auto_state_scale(s);
-      s.network.Dbar_scale = s.network.D_scale;
+  SpikeCodingNetwork build_network(const Scenario& s, std::uint64_t seed, bool kalman) {
+    n_ = s.model.nx();
+    NetworkConfig keys = s.network;  // the decoders' keys (the scenario's, not copied whole)
+    scale_ = s.network.state_scale;
+    if (scale_.size() == 0 && kalman) {  // unset: "auto" for the Kalman-gain methods
+      scale_ = auto_state_scale(s);
+      keys.Dbar_scale = keys.D_scale;
     }
-    scale_ = s.network.state_scale.size() ? s.network.state_scale : Vec::Ones(n_);
+    if (scale_.size() == 0) scale_ = Vec::Ones(n_);
     inv_scale_ = scale_.cwiseInverse();
     const Vec& inv = inv_scale_;
     // Network coordinates xi = x / scale.
@@ -229,7 +230,7 @@ class SpikingController final : public Controller {
     B_ = inv.asDiagonal() * model_hat_.B;
     C_ = model_hat_.C * scale_.asDiagonal();
     Kc_S_ = Kc_ * scale_.asDiagonal();
-    const Decoders dec = draw_decoders(s, seed);
+    const Decoders dec = draw_decoders(keys, n_, seed);
     D_ = cfg_.decoder_spread == DecoderSpread::Range ? spread_decoder(dec.D, decoder_spread(s, scale_)) : dec.D;
     Mat G = D_;
     if (full_ && !ref_input_) {
@@ -353,9 +354,9 @@ class SpikingController final : public Controller {
 
 }  // namespace
 
-Decoders draw_decoders(const Scenario& s, std::uint64_t seed) {
-  const auto& c = s.network;
-  const long n = s.model.nx();
+Decoders draw_decoders(const Scenario& s, std::uint64_t seed) { return draw_decoders(s.network, s.model.nx(), seed); }
+
+Decoders draw_decoders(const NetworkConfig& c, long n, std::uint64_t seed) {
   Decoders d;
   if (c.D.size()) {
     d.D = c.D;

@@ -125,7 +125,7 @@ Vec tolerated_jump(const Scenario& s) {
   const Vec var = lyapunov_sum(powers, Gw * l.Qd * Gw.transpose() + Gn * s.noise.R * Gn.transpose())
                       .diagonal()
                       .head(n);
-  const Vec range = state_range(s);
+  const Vec range = state_range(s, l.Kc);
   Vec jump(n);
   for (long j = 0; j < n; ++j) {
     Vec g = Vec::Zero(3 * n);
@@ -145,19 +145,23 @@ Vec tolerated_jump(const Scenario& s) {
 }
 
 Vec state_range(const Scenario& s) {
+  try {
+    return state_range(s, lqr(estimator_A(s), s.model.B, s.Qc, s.Rc).K);
+  } catch (const InvalidArgument&) {
+    // no LQR for this model: validate() names the problem; the range is x0's and the reference's
+    return state_range(s, Mat());
+  }
+}
+
+Vec state_range(const Scenario& s, const Mat& Kc) {
   Vec range = s.x0.cwiseAbs().cwiseMax(s.xhat0.cwiseAbs()).cwiseMax((s.x0 - s.xhat0).cwiseAbs());
   for (long k = 0; k <= s.steps && s.x_ref.size(); ++k) range = range.cwiseMax(s.reference(k).cwiseAbs());
-  try {
-    const Mat A = estimator_A(s);
-    const Mat Kc = lqr(A, s.model.B, s.Qc, s.Rc).K;
-    const Mat Phi = expm((A - s.model.B * Kc) * s.dt);
-    Vec x = s.x0;
-    for (long k = 0; k < s.steps; ++k) {
-      x = Phi * x;
-      range = range.cwiseMax(x.cwiseAbs());
-    }
-  } catch (const InvalidArgument&) {
-    // no LQR for this model: validate() names the problem; the range stays x0's
+  if (Kc.size() == 0) return range;
+  const Mat Phi = expm((estimator_A(s) - s.model.B * Kc) * s.dt);
+  Vec x = s.x0;
+  for (long k = 0; k < s.steps; ++k) {
+    x = Phi * x;
+    range = range.cwiseMax(x.cwiseAbs());
   }
   return range;
 }

@@ -65,5 +65,7 @@ struct Decoders {
   Mat D, Dbar;
 };
 Decoders draw_decoders(const Scenario& s, std::uint64_t seed);
+// The same from the network keys alone (n states).
+Decoders draw_decoders(const NetworkConfig& c, long n, std::uint64_t seed);
 
 }  // namespace snnctrl

@@ -47,6 +47,8 @@ Vec tolerated_jump(const Scenario& s);
 // max_k |x_i[k]| of the noise-free LQR loop from x0 over the run (exact ZOH of
 // A - B K_c on the estimator model), of |xhat0| and of the reference.
 Vec state_range(const Scenario& s);
+// The same with the LQR gain known (an empty Kc: x0, xhat0 and the reference only).
+Vec state_range(const Scenario& s, const Mat& Kc);
 
 // The RMS entry of the decoder D the spiking methods will use (what one spike adds).
 double decoder_entry_scale(const Scenario& s);
